@@ -48,7 +48,8 @@
 //! - [`error`]: the one [`Error`] enum. Bad input is refused before anything changes;
 //!   divergence is detected after a step.
 //! - [`math`]: [`Vec3`] and the square-root backend (`VSQRT.F32`, `libm` or `micromath`).
-//! - [`spring`]: the spring-damper force and its Jacobian.
+//! - [`spring`]: the spring-damper force and its Jacobian; the spring loop that adds it into
+//!   every node (Thumb-2 assembly on hard-float Cortex-M, Rust elsewhere).
 //! - [`tetrahedron`]: the tetrahedron element: volume, quality, equivalent edge.
 //! - [`material`]: tissue materials: lumped masses, Lloyd stiffness, damping rules, presets.
 //! - [`mesh`]: the [`Mesh`] view, the [`MeshBuffer`](mesh::MeshBuffer), the builders (the
@@ -109,6 +110,7 @@ pub mod mesh;
 pub mod model;
 pub mod probe;
 pub mod spring;
+mod spring_loop;
 pub mod stability;
 pub mod state;
 mod summary;

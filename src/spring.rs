@@ -3,12 +3,22 @@
 
 use crate::math::{sqrt, Vec3};
 
-/// Below this length (m) a spring has no direction and exerts no force: the unit vector is
-/// taken as zero instead of dividing by zero.
+/// Below this length (m) a spring has no direction: the position-based constraints, the
+/// probe and the stability bounds take its unit vector as zero instead of dividing by zero.
 pub const MIN_LENGTH: f32 = 1.0e-12;
 
-/// One spring-damper between nodes `i` and `j`.
+/// Added to a spring's length (m) before the force divides by it: `n = d / (l + LENGTH_FLOOR)`.
+///
+/// Below half an ulp of every length from `2^-40` m (9.1e-13 m) up, so there the sum rounds
+/// back to `l` and `n` is `d / l` bit for bit; below, `|n| <= l / (l + 1e-20) < 1` fades to 0
+/// with the length, so a collapsed spring exerts no force (and no NaN) without a compare and a
+/// branch in the spring loop.
+pub const LENGTH_FLOOR: f32 = 1.0e-20;
+
+/// One spring-damper between nodes `i` and `j`. `repr(C)`: the Cortex-M spring loop reads
+/// it as two `u16` and three `f32`, 16 bytes.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Spring {
     pub(crate) i: u16,
@@ -59,12 +69,13 @@ impl Spring {
     /// Force (N) on node `i` from this spring, given the separation `d = x_j - x_i` (m) and the
     /// relative velocity `w = v_j - v_i` (m/s); node `j` gets the negative.
     ///
-    /// `F = [k (l - l0) + c (w . n)] n` with `l = |d|`, `n = d / l`. With `REPULSIVE` the
-    /// spring is a penalty spring: it acts only while `l < l0`, damper included.
+    /// `F = [k (l - l0) + c (w . n)] n` with `l = |d|`, `n = d / (l + LENGTH_FLOOR)`: `d / l`
+    /// for any length above 1e-12 m (see [`LENGTH_FLOOR`]). With `REPULSIVE` the spring is a
+    /// penalty spring: it acts only while `l < l0`, damper included.
     #[inline(always)]
     pub fn force<const REPULSIVE: bool>(&self, d: Vec3, w: Vec3) -> Vec3 {
         let l = sqrt(d.length_squared());
-        let inv_l = if l > MIN_LENGTH { 1.0 / l } else { 0.0 };
+        let inv_l = 1.0 / (l + LENGTH_FLOOR);
         let n = d * inv_l;
         let f = self.k * (l - self.rest) + self.c * w.dot(n);
         let active = !REPULSIVE || l < self.rest;

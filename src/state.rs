@@ -230,7 +230,7 @@ impl<const N: usize> State<N> {
         let n = self.node_count();
         let g = loads.gravity();
         for (f, m) in self.force[..n].iter_mut().zip(mesh.masses()) {
-            *f = Vec3::ZERO.mul_add(g, *m);
+            *f = g * *m;
         }
         let force = &mut self.force[..n];
         loads.point_forces(&mut |i, f| {
@@ -244,20 +244,21 @@ impl<const N: usize> State<N> {
     /// positions and velocities: loads, springs and dampers. Same work for any state.
     pub(crate) fn compute_forces(&mut self, mesh: &Mesh<'_>, loads: &dyn Load) {
         self.apply_loads(mesh, loads);
-        let (ordinary, repulsive) = mesh.spring_runs();
-        accumulate_springs::<false>(ordinary, &self.pos, &self.vel, &mut self.force);
-        accumulate_springs::<true>(repulsive, &self.pos, &self.vel, &mut self.force);
+        let n = self.node_count();
+        crate::spring_loop::accumulate(mesh, &self.pos[..n], &self.vel[..n], &mut self.force[..n]);
     }
 
     /// Calls `f(x, v, f, w)` for every node's position (m), velocity (m/s), last net force (N)
-    /// and inverse mass (1/kg): the node loop of the explicit integrators.
+    /// and inverse mass (1/kg): the node loop of the explicit integrators. Returns the sum of
+    /// `|x|^2 + |v|^2` over the updated nodes, for [`finish`](Self::finish).
     #[inline(always)]
     pub(crate) fn update_nodes(
         &mut self,
         mesh: &Mesh<'_>,
         mut f: impl FnMut(&mut Vec3, &mut Vec3, Vec3, f32),
-    ) {
+    ) -> f32 {
         let n = self.node_count();
+        let mut sum = 0.0;
         for (((x, v), force), w) in self.pos[..n]
             .iter_mut()
             .zip(&mut self.vel[..n])
@@ -265,52 +266,48 @@ impl<const N: usize> State<N> {
             .zip(mesh.inverse_masses())
         {
             f(x, v, *force, *w);
+            sum += x.length_squared() + v.length_squared();
         }
+        sum
     }
 
-    /// Checks every position and velocity after a step; on the first non-finite one, reports
-    /// divergence. Scans all nodes whatever it finds, so the step's work does not depend on
-    /// the state.
-    pub(crate) fn finish_step(&mut self) -> Result<(), Error> {
+    /// The sum [`update_nodes`](Self::update_nodes) returns, for integrators that update the
+    /// nodes their own way.
+    pub(crate) fn square_sum(&self) -> f32 {
+        self.positions()
+            .iter()
+            .zip(self.velocities())
+            .fold(0.0, |s, (x, v)| {
+                s + (x.length_squared() + v.length_squared())
+            })
+    }
+
+    /// Ends a step: reports divergence when a position or velocity is not finite, or so large
+    /// that its square is not ([`Vec3::is_finite`]). `sum` is `|x|^2 + |v|^2` over every node,
+    /// summed as the update went: finite exactly when every term is, so one compare tells a
+    /// good step, which is then the same work whatever the state. Only a step whose sum is not
+    /// finite scans the nodes again, to name the first bad one (or to find that only the sum
+    /// overflowed: then the step is good).
+    pub(crate) fn finish(&mut self, sum: f32) -> Result<(), Error> {
         self.touch();
-        let n = self.node_count();
-        let mut bad = u16::MAX as usize;
-        for (i, (p, v)) in self.pos[..n].iter().zip(&self.vel[..n]).enumerate().rev() {
-            if !(p.is_finite() && v.is_finite()) {
-                bad = i;
-            }
+        if sum.is_finite() {
+            return Ok(());
         }
-        if bad < n {
-            Err(Error::Diverged { node: bad as u16 })
-        } else {
-            Ok(())
+        match self
+            .positions()
+            .iter()
+            .zip(self.velocities())
+            .position(|(p, v)| !(p.is_finite() && v.is_finite()))
+        {
+            Some(bad) => Err(Error::Diverged { node: bad as u16 }),
+            None => Ok(()),
         }
     }
-}
 
-/// Adds every spring-damper force into `force`, reading positions `x` (m) and velocities `v`
-/// (m/s); with `REPULSIVE`, springs act only when compressed. Indices were checked when the
-/// springs were added; the `get` calls only keep the loop free of panicking paths.
-#[inline(always)]
-pub(crate) fn accumulate_springs<const REPULSIVE: bool>(
-    springs: &[Spring],
-    x: &[Vec3],
-    v: &[Vec3],
-    force: &mut [Vec3],
-) {
-    for s in springs {
-        let (i, j) = (s.i as usize, s.j as usize);
-        let (Some(xi), Some(xj), Some(vi), Some(vj)) = (x.get(i), x.get(j), v.get(i), v.get(j))
-        else {
-            continue;
-        };
-        let f = s.force::<REPULSIVE>(*xj - *xi, *vj - *vi);
-        if let Some(fi) = force.get_mut(i) {
-            *fi += f;
-        }
-        if let Some(fj) = force.get_mut(j) {
-            *fj -= f;
-        }
+    /// [`finish`](Self::finish) for integrators that updated the nodes their own way.
+    pub(crate) fn finish_step(&mut self) -> Result<(), Error> {
+        let sum = self.square_sum();
+        self.finish(sum)
     }
 }
 

@@ -44,11 +44,11 @@ impl<const N: usize> Integrator<N> for ExplicitEuler {
     ) -> Result<StepReport, Error> {
         begin(mesh, loads, s, dt)?;
         s.compute_forces(mesh, loads);
-        s.update_nodes(mesh, |x, v, f, w| {
+        let sum = s.update_nodes(mesh, |x, v, f, w| {
             *x = x.mul_add(*v, dt);
             *v = v.mul_add(f, w * dt);
         });
-        s.finish_step()?;
+        s.finish(sum)?;
         Ok(StepReport::default())
     }
 

@@ -54,11 +54,11 @@ impl<const N: usize> Integrator<N> for PositionVerlet {
             *x = x.mul_add(*v, half);
         }
         s.compute_forces(mesh, loads);
-        s.update_nodes(mesh, |x, v, f, w| {
+        let sum = s.update_nodes(mesh, |x, v, f, w| {
             *v = v.mul_add(f, w * dt);
             *x = x.mul_add(*v, half);
         });
-        s.finish_step()?;
+        s.finish(sum)?;
         Ok(StepReport::default())
     }
 

@@ -1,0 +1,30 @@
+//! The spring loop in Rust.
+
+use crate::math::Vec3;
+use crate::spring::Spring;
+
+/// Adds every spring-damper force into `force`, reading positions `x` (m) and velocities `v`
+/// (m/s); with `REPULSIVE`, springs act only when compressed. Indices were checked when the
+/// springs were added; the `get` calls only keep the loop free of panicking paths.
+#[inline(always)]
+pub(crate) fn accumulate<const REPULSIVE: bool>(
+    springs: &[Spring],
+    x: &[Vec3],
+    v: &[Vec3],
+    force: &mut [Vec3],
+) {
+    for s in springs {
+        let (i, j) = (s.i as usize, s.j as usize);
+        let (Some(xi), Some(xj), Some(vi), Some(vj)) = (x.get(i), x.get(j), v.get(i), v.get(j))
+        else {
+            continue;
+        };
+        let f = s.force::<REPULSIVE>(*xj - *xi, *vj - *vi);
+        if let Some(fi) = force.get_mut(i) {
+            *fi += f;
+        }
+        if let Some(fj) = force.get_mut(j) {
+            *fj -= f;
+        }
+    }
+}
