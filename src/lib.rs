@@ -108,6 +108,7 @@ pub mod material;
 pub mod math;
 pub mod mesh;
 pub mod model;
+mod node_loop;
 pub mod probe;
 pub mod spring;
 mod spring_loop;

@@ -228,11 +228,12 @@ impl<const N: usize> State<N> {
     /// Writes the loads into the force buffer: `m g` on every node, then the point forces.
     pub(crate) fn apply_loads(&mut self, mesh: &Mesh<'_>, loads: &dyn Load) {
         let n = self.node_count();
-        let g = loads.gravity();
-        for (f, m) in self.force[..n].iter_mut().zip(mesh.masses()) {
-            *f = g * *m;
-        }
-        let force = &mut self.force[..n];
+        crate::node_loop::weights(&mut self.force[..n], mesh.masses(), loads.gravity());
+        self.add_point_forces(loads);
+    }
+
+    fn add_point_forces(&mut self, loads: &dyn Load) {
+        let force = &mut self.force[..self.nodes.min(N)];
         loads.point_forces(&mut |i, f| {
             if let Some(x) = force.get_mut(i as usize) {
                 *x += f;
@@ -240,39 +241,57 @@ impl<const N: usize> State<N> {
         });
     }
 
-    /// Evaluates the net force on every node into the force buffer from the present
-    /// positions and velocities: loads, springs and dampers. Same work for any state.
-    pub(crate) fn compute_forces(&mut self, mesh: &Mesh<'_>, loads: &dyn Load) {
-        self.apply_loads(mesh, loads);
+    fn add_spring_forces(&mut self, mesh: &Mesh<'_>) {
         let n = self.node_count();
         crate::spring_loop::accumulate(mesh, &self.pos[..n], &self.vel[..n], &mut self.force[..n]);
     }
 
-    /// Calls `f(x, v, f, w)` for every node's position (m), velocity (m/s), last net force (N)
-    /// and inverse mass (1/kg): the node loop of the explicit integrators. Returns the sum of
-    /// `|x|^2 + |v|^2` over the updated nodes, for [`finish`](Self::finish).
-    #[inline(always)]
-    pub(crate) fn update_nodes(
-        &mut self,
-        mesh: &Mesh<'_>,
-        mut f: impl FnMut(&mut Vec3, &mut Vec3, Vec3, f32),
-    ) -> f32 {
-        let n = self.node_count();
-        let mut sum = 0.0;
-        for (((x, v), force), w) in self.pos[..n]
-            .iter_mut()
-            .zip(&mut self.vel[..n])
-            .zip(&self.force[..n])
-            .zip(mesh.inverse_masses())
-        {
-            f(x, v, *force, *w);
-            sum += x.length_squared() + v.length_squared();
-        }
-        sum
+    /// Evaluates the net force on every node into the force buffer from the present
+    /// positions and velocities: loads, springs and dampers. Same work for any state.
+    pub(crate) fn compute_forces(&mut self, mesh: &Mesh<'_>, loads: &dyn Load) {
+        self.apply_loads(mesh, loads);
+        self.add_spring_forces(mesh);
     }
 
-    /// The sum [`update_nodes`](Self::update_nodes) returns, for integrators that update the
-    /// nodes their own way.
+    /// Drifts every node by `x += v h` (`h` in s), then evaluates the forces at the new
+    /// positions, as [`compute_forces`](Self::compute_forces): the first half of position
+    /// Verlet, with the drift and the weights in one pass.
+    pub(crate) fn drift_then_forces(&mut self, mesh: &Mesh<'_>, loads: &dyn Load, h: f32) {
+        let n = self.node_count();
+        crate::node_loop::drift_weights(
+            &mut self.pos[..n],
+            &self.vel[..n],
+            &mut self.force[..n],
+            mesh.masses(),
+            h,
+            loads.gravity(),
+        );
+        self.add_point_forces(loads);
+        self.add_spring_forces(mesh);
+    }
+
+    /// The kick `v += f (w a)` and the drift `x += v b` (`a`, `b` in s) of every node, kick
+    /// first or drift first (with the old velocities), with the forces of the last evaluation;
+    /// returns the divergence sum for [`finish`](Self::finish).
+    pub(crate) fn update_nodes<const KICK_FIRST: bool>(
+        &mut self,
+        mesh: &Mesh<'_>,
+        a: f32,
+        b: f32,
+    ) -> f32 {
+        let n = self.node_count();
+        crate::node_loop::update::<KICK_FIRST>(
+            &mut self.pos[..n],
+            &mut self.vel[..n],
+            &self.force[..n],
+            mesh.inverse_masses(),
+            a,
+            b,
+        )
+    }
+
+    /// The divergence sum of [`finish`](Self::finish), for integrators that update the nodes
+    /// their own way.
     pub(crate) fn square_sum(&self) -> f32 {
         self.positions()
             .iter()
@@ -284,7 +303,7 @@ impl<const N: usize> State<N> {
 
     /// Ends a step: reports divergence when a position or velocity is not finite, or so large
     /// that its square is not ([`Vec3::is_finite`]). `sum` is `|x|^2 + |v|^2` over every node,
-    /// summed as the update went: finite exactly when every term is, so one compare tells a
+    /// summed by the node loop: finite exactly when every term is, so one compare tells a
     /// good step, which is then the same work whatever the state. Only a step whose sum is not
     /// finite scans the nodes again, to name the first bad one (or to find that only the sum
     /// overflowed: then the step is good).

@@ -44,10 +44,7 @@ impl<const N: usize> Integrator<N> for ExplicitEuler {
     ) -> Result<StepReport, Error> {
         begin(mesh, loads, s, dt)?;
         s.compute_forces(mesh, loads);
-        let sum = s.update_nodes(mesh, |x, v, f, w| {
-            *x = x.mul_add(*v, dt);
-            *v = v.mul_add(f, w * dt);
-        });
+        let sum = s.update_nodes::<false>(mesh, dt, dt);
         s.finish(sum)?;
         Ok(StepReport::default())
     }

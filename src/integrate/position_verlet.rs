@@ -48,16 +48,9 @@ impl<const N: usize> Integrator<N> for PositionVerlet {
         dt: f32,
     ) -> Result<StepReport, Error> {
         begin(mesh, loads, s, dt)?;
-        let n = s.node_count();
         let half = 0.5 * dt;
-        for (x, v) in s.pos[..n].iter_mut().zip(&s.vel[..n]) {
-            *x = x.mul_add(*v, half);
-        }
-        s.compute_forces(mesh, loads);
-        let sum = s.update_nodes(mesh, |x, v, f, w| {
-            *v = v.mul_add(f, w * dt);
-            *x = x.mul_add(*v, half);
-        });
+        s.drift_then_forces(mesh, loads, half);
+        let sum = s.update_nodes::<true>(mesh, dt, half);
         s.finish(sum)?;
         Ok(StepReport::default())
     }

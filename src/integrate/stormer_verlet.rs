@@ -99,30 +99,31 @@ impl<const N: usize> Integrator<N> for StormerVerlet<N> {
         begin(mesh, loads, m, dt)?;
         let n = m.node_count();
         let fresh = self.revision == Some((m.revision, mesh.revision)) && self.dt == dt;
-        let dt2 = dt * dt;
-        let inv_dt = 1.0 / dt;
         if fresh {
-            for (v, d) in m.vel[..n].iter_mut().zip(&self.disp[..n]) {
-                *v = *d * inv_dt;
-            }
+            crate::node_loop::scale(&mut m.vel[..n], &self.disp[..n], 1.0 / dt);
         }
         m.compute_forces(mesh, loads);
-        for ((((x, v), f), w), d) in m.pos[..n]
-            .iter_mut()
-            .zip(&mut m.vel[..n])
-            .zip(&m.force[..n])
-            .zip(mesh.inverse_masses())
-            .zip(&mut self.disp[..n])
-        {
-            let a = *f * *w;
-            if !fresh {
-                *d = (*v * dt).mul_add(a, -0.5 * dt2);
+        if !fresh {
+            // The first step: the displacement of a step back, `v dt - a dt^2 / 2`.
+            let back = -0.5 * (dt * dt);
+            for (((d, v), f), w) in self.disp[..n]
+                .iter_mut()
+                .zip(&m.vel[..n])
+                .zip(&m.force[..n])
+                .zip(mesh.inverse_masses())
+            {
+                *d = (*v * dt).mul_add(*f * *w, back);
             }
-            *d = d.mul_add(a, dt2);
-            *x += *d;
-            *v = (*d * inv_dt).mul_add(a, 0.5 * dt);
         }
-        let result = m.finish_step();
+        let sum = crate::node_loop::stormer(
+            &mut m.pos[..n],
+            &mut m.vel[..n],
+            &m.force[..n],
+            mesh.inverse_masses(),
+            &mut self.disp[..n],
+            dt,
+        );
+        let result = m.finish(sum);
         self.dt = dt;
         self.revision = Some((m.revision, mesh.revision));
         result?;

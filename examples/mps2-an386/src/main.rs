@@ -27,6 +27,7 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::debug;
 mod stack;
+mod timing;
 mod timing_mesh;
 use golden::{LobeScenario, Scenario, SquareScenario, TetScenario};
 use springmesh::mesh::{Mesh, SquareMesh};
@@ -44,9 +45,11 @@ macro_rules! say {
     ($fmt:literal $(, $a:expr)*) => {{ $( core::hint::black_box(&$a); )* }};
 }
 
-/// Largest timing mesh: 40 x 20 nodes.
+/// Storage for every timing mesh: the 40 x 20 square's nodes and springs, the box's
+/// tetrahedra.
 const BIG: SquareMesh = mesh(40, 20);
-type Timing = Scenario<{ BIG.node_count() }, { BIG.spring_count() }, 0>;
+type Timing =
+    Scenario<{ BIG.node_count() }, { BIG.spring_count() }, { timing::BOX.tetrahedron_count() }>;
 
 /// SysTick wraps (every 2^24 ticks), counted by its exception.
 static WRAPS: AtomicU32 = AtomicU32::new(0);
@@ -146,43 +149,42 @@ fn main() -> ! {
         Err(_) => failures += 1,
     }
 
-    // Instructions per step: after 3 warm-up steps, one step at rest-loaded state and one
-    // after 50 more steps, to show the count does not depend on the state.
+    // Instructions per step on every timing mesh: after 3 warm-up steps, then after 50 more,
+    // to show the count does not depend on the state.
     let t = TIMING;
-    for (c, r) in [(10u16, 5u16), (20, 10), (40, 20)] {
-        let mesh = mesh(c, r);
+    for (m, mesh_name) in timing::NAMES.iter().enumerate() {
         for (k, name) in golden::METHODS.iter().enumerate() {
-            t.buffer.clear();
             t.loads.clear_forces();
-            let built = mesh
-                .build(&mut t.buffer)
-                .and_then(|_| mesh.pin_left_edge(&mut t.buffer))
-                .and_then(|_| t.state.reset(&t.buffer.mesh()))
-                .and_then(|_| mesh.middle().ok_or(springmesh::Error::IndexOutOfRange))
-                .and_then(|m| t.loads.set_force(m, Vec3::new(0.0, -0.1, 0.0)));
+            let built = timing::build(m, &mut t.buffer).and_then(|node| {
+                t.loads
+                    .set_force(node, Vec3::new(0.0, -0.1, 0.0))
+                    .and(t.state.reset(&t.buffer.mesh()))
+            });
             if built.is_err() {
                 failures += 1;
                 continue;
             }
             let view = t.buffer.mesh();
             let integ = t.suite.get(k);
+            let dt = timing::dt(m);
             let mut counts = [0u32; 2];
             for (slot, warm) in [(0usize, 3usize), (1, 50)] {
                 for _ in 0..warm {
-                    let _ = integ.step(&view, &t.loads, &mut t.state, 1.0e-4);
+                    let _ = integ.step(&view, &t.loads, &mut t.state, dt);
                 }
                 let start = now();
-                let ok = integ.step(&view, &t.loads, &mut t.state, 1.0e-4).is_ok();
+                let ok = integ.step(&view, &t.loads, &mut t.state, dt).is_ok();
                 counts[slot] = if ok { instructions_since(start) } else { 0 };
+                failures += !ok as u32;
             }
             say!(
-                "instructions square {} nodes {} springs {} {} per step, then {} ({} per spring x100)",
+                "instructions mesh {} nodes {} springs {} {} {} then {}",
+                mesh_name,
                 view.node_count(),
                 view.spring_count(),
                 name,
                 counts[0],
-                counts[1],
-                counts[0] as u64 * 100 / view.spring_count().max(1) as u64
+                counts[1]
             );
         }
     }

@@ -2,7 +2,7 @@
 
 use springmesh::mesh::{SpringParams, SquareMesh};
 
-/// A `columns x rows` timing mesh.
+/// A `columns x rows` square mesh, 5 mm apart, 1 g a node.
 pub const fn mesh(columns: u16, rows: u16) -> SquareMesh {
     SquareMesh::uniform(
         columns,
