@@ -8,12 +8,17 @@
 //!    two-instruction naked function. IEEE 754 requires sqrt to be correctly rounded, so it
 //!    returns the same bits as `libm::sqrtf` on the host (the golden-hash test shows it); it
 //!    takes 14 cycles on an M4F against roughly 65 instructions of software square root.
-//! 2. Otherwise, with the `libm` feature, `libm::sqrtf` (correctly rounded).
-//! 3. Otherwise, with the `micromath` feature, micromath's bit-trick estimate (about 5% off)
+//! 2. On x86 with SSE (every x86-64) and on AArch64, the instruction (`SQRTSS`, `FSQRT`) through
+//!    `core::arch`, correctly rounded too. `libm::sqrtf` would give the same bits, but on x86-64
+//!    it is inline assembly in the legacy SSE encoding, which costs 20x and more a step when
+//!    the code around it is built with AVX (`-C target-cpu=native`); the intrinsic takes the
+//!    encoding of the build.
+//! 3. Otherwise, with the `libm` feature, `libm::sqrtf` (correctly rounded).
+//! 4. Otherwise, with the `micromath` feature, micromath's bit-trick estimate (about 5% off)
 //!    refined by three Newton steps `y = (y + x / y) / 2`. Each step squares the relative error
 //!    (e' = e^2 / 2(1+e)), so 6e-2 becomes 1.7e-3, 1.5e-6 and then f32 round-off: the bound
 //!    [`SQRT_REL_ERROR`] is checked over eight decades by `host-tests/tests/math.rs`.
-//! 4. With neither feature, the same three Newton steps from the crate's own bit-trick estimate
+//! 5. With neither feature, the same three Newton steps from the crate's own bit-trick estimate
 //!    (`(bits >> 1) + 0x1fbd_1df5`, within 3.5%), to the same bound.
 //!
 //! The features are additive, as Cargo needs them to be: two dependents choosing differently
@@ -35,23 +40,43 @@ pub fn sqrt(x: f32) -> f32 {
     {
         vsqrt(x)
     }
-    #[cfg(all(not(all(target_arch = "arm", target_abi = "eabihf")), feature = "libm"))]
+    #[cfg(any(
+        all(
+            any(target_arch = "x86_64", target_arch = "x86"),
+            target_feature = "sse"
+        ),
+        all(target_arch = "aarch64", target_feature = "neon")
+    ))]
+    {
+        instruction_sqrt(x)
+    }
+    #[cfg(not(any(
+        all(target_arch = "arm", target_abi = "eabihf"),
+        all(
+            any(target_arch = "x86_64", target_arch = "x86"),
+            target_feature = "sse"
+        ),
+        all(target_arch = "aarch64", target_feature = "neon")
+    )))]
+    {
+        software_sqrt(x)
+    }
+}
+
+/// The square root where no instruction is reached: `libm`, else micromath's estimate or the
+/// bit trick refined by Newton, within [`SQRT_REL_ERROR`]. Public so that its bound is
+/// checked on any host, where [`sqrt`] is the instruction.
+#[inline(always)]
+pub fn software_sqrt(x: f32) -> f32 {
+    #[cfg(feature = "libm")]
     {
         libm::sqrtf(x)
     }
-    #[cfg(all(
-        not(all(target_arch = "arm", target_abi = "eabihf")),
-        not(feature = "libm"),
-        feature = "micromath"
-    ))]
+    #[cfg(all(not(feature = "libm"), feature = "micromath"))]
     {
         newton_sqrt(x, micromath::F32(x).sqrt().0)
     }
-    #[cfg(all(
-        not(all(target_arch = "arm", target_abi = "eabihf")),
-        not(feature = "libm"),
-        not(feature = "micromath")
-    ))]
+    #[cfg(not(any(feature = "libm", feature = "micromath")))]
     {
         newton_sqrt(
             x,
@@ -60,13 +85,40 @@ pub fn sqrt(x: f32) -> f32 {
     }
 }
 
+/// `SQRTSS` (x86 with SSE) or `FSQRT` (AArch64 with NEON), correctly rounded.
+#[cfg(any(
+    all(
+        any(target_arch = "x86_64", target_arch = "x86"),
+        target_feature = "sse"
+    ),
+    all(target_arch = "aarch64", target_feature = "neon")
+))]
+#[inline(always)]
+#[allow(unsafe_code)]
+fn instruction_sqrt(x: f32) -> f32 {
+    #[cfg(target_arch = "x86")]
+    use core::arch::x86::{_mm_cvtss_f32, _mm_set_ss, _mm_sqrt_ss};
+    #[cfg(target_arch = "x86_64")]
+    use core::arch::x86_64::{_mm_cvtss_f32, _mm_set_ss, _mm_sqrt_ss};
+    #[cfg(any(target_arch = "x86_64", target_arch = "x86"))]
+    // SAFETY: the intrinsics need SSE, which this build has (this function is compiled
+    // only with `target_feature = "sse"`); they touch no memory.
+    unsafe {
+        _mm_cvtss_f32(_mm_sqrt_ss(_mm_set_ss(x)))
+    }
+    #[cfg(target_arch = "aarch64")]
+    // SAFETY: the intrinsics need NEON, which this build has (this function is compiled
+    // only with `target_feature = "neon"`); they touch no memory.
+    unsafe {
+        use core::arch::aarch64::{vdup_n_f32, vget_lane_f32, vsqrt_f32};
+        vget_lane_f32::<0>(vsqrt_f32(vdup_n_f32(x)))
+    }
+}
+
 /// Three Newton steps for `sqrt(x)` from the estimate `y`: a fixed amount of work. Zero and
 /// infinity are returned as they are (Newton would turn them into NaN), negative `x` and NaN
 /// give NaN.
-#[cfg(all(
-    not(all(target_arch = "arm", target_abi = "eabihf")),
-    not(feature = "libm")
-))]
+#[cfg(not(feature = "libm"))]
 #[inline(always)]
 fn newton_sqrt(x: f32, y: f32) -> f32 {
     if x == 0.0 || x == f32::INFINITY {

@@ -276,3 +276,60 @@ pub fn tet(sc: &mut TetScenario, method: usize) -> Result<u64, Error> {
         TET_DT,
     )
 }
+
+/// The contact scenario's storage: two rows of 8 nodes.
+pub type ContactScenario = Scenario<16, 40, 0>;
+
+/// Step (s) of the contact scenario.
+pub const CONTACT_DT: f32 = 1.0e-4;
+
+/// Two chains of 8 nodes 1 cm apart, 4 mm between the rows, tied by ordinary springs; between
+/// them repulsive springs, half of them at a rest length 1.5 times their length (compressed:
+/// they push from the start) and half at 0.5 times (slack until the rows close up). The first
+/// node of the top row is pinned; gravity and 0.2 N pull the bottom row's far end up into
+/// the top one. Every step runs both spring loops, the repulsive one on springs on both sides
+/// of their rest length.
+pub fn contact_setup(sc: &mut ContactScenario) -> Result<(), Error> {
+    sc.buffer.clear();
+    for row in 0..2u16 {
+        for i in 0..8u16 {
+            let at = Vec3::new(0.01 * i as f32, -0.004 * row as f32, 0.0);
+            sc.buffer.add_node(at, 0.002)?;
+        }
+    }
+    for row in 0..2u16 {
+        for i in 1..8u16 {
+            sc.buffer
+                .add_spring(8 * row + i - 1, 8 * row + i, 40.0, 0.02)?;
+        }
+    }
+    for i in 0..8u16 {
+        sc.buffer.add_spring(i, 8 + i, 40.0, 0.02)?;
+    }
+    for i in 0..7u16 {
+        let (a, b) = (i, 8 + i + 1);
+        let d = sc.buffer.mesh().rest_positions()[b as usize]
+            - sc.buffer.mesh().rest_positions()[a as usize];
+        let scale = if i % 2 == 0 { 1.5 } else { 0.5 };
+        sc.buffer
+            .add_repulsive_spring_with_rest(a, b, scale * d.length(), 0.01)?;
+    }
+    sc.buffer.pin(0)?;
+    sc.state.reset(&sc.buffer.mesh())?;
+    sc.loads = Loads::new();
+    sc.loads.set_gravity(Vec3::new(0.0, -9.81, 0.0))?;
+    sc.loads.set_force(15, Vec3::new(0.0, 0.2, 0.0))
+}
+
+/// The contact scenario's hash under `method`.
+pub fn contact(sc: &mut ContactScenario, method: usize) -> Result<u64, Error> {
+    contact_setup(sc)?;
+    let mesh = sc.buffer.mesh();
+    run(
+        &mesh,
+        &sc.loads,
+        &mut sc.state,
+        sc.suite.get(method),
+        CONTACT_DT,
+    )
+}

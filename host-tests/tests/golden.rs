@@ -4,7 +4,9 @@
 //! Newton-refined root differs in the last bits, so this file runs with `libm` only.
 #![cfg(feature = "libm")]
 
-use springmesh_host_tests::golden::{self, LobeScenario, SquareScenario, TetScenario, METHODS};
+use springmesh_host_tests::golden::{
+    self, ContactScenario, LobeScenario, SquareScenario, TetScenario, METHODS,
+};
 
 fn checked_in() -> Vec<(String, String, String)> {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/golden/hashes.txt");
@@ -22,7 +24,7 @@ fn checked_in() -> Vec<(String, String, String)> {
 #[test]
 fn golden_hashes_match_bit_for_bit() {
     let want = checked_in();
-    assert_eq!(want.len(), 3 * METHODS.len());
+    assert_eq!(want.len(), 4 * METHODS.len());
     // Each run must reproduce its line, and must have moved the mesh (a hash of a state at
     // rest would prove nothing about the integrator).
     let check = |scenario: &str, name: &str, hash: u64, moved: f32, at_least: f32| {
@@ -34,8 +36,17 @@ fn golden_hashes_match_bit_for_bit() {
     let mut sq: Box<SquareScenario> = Box::default();
     let mut te: Box<TetScenario> = Box::default();
     let mut lobe: Box<LobeScenario> = Box::default();
+    let mut contact: Box<ContactScenario> = Box::default();
     let lobe_mesh = golden::lobe::MESH.mesh().unwrap();
     for (k, name) in METHODS.iter().enumerate() {
+        let h = golden::contact(&mut contact, k).unwrap();
+        check(
+            "contact",
+            name,
+            h,
+            contact.state.max_displacement(&contact.buffer.mesh()),
+            1.0e-5,
+        );
         let h = golden::square(&mut sq, k).unwrap();
         check(
             "square",
@@ -93,4 +104,25 @@ fn golden_settings_constructors_say_what_the_fields_say() {
     let p = springmesh::PbdSettings::new(5, 0.1, 0.2, 0.3);
     assert_eq!((p.iterations, p.compress), (5, 0.2));
     assert!(p.validate().is_ok());
+}
+
+/// The contact scenario runs the repulsive spring loop on both sides of its switch: at the
+/// start some repulsive springs push (shorter than rest) and some are slack, so a bug in
+/// either branch moves the golden hash.
+#[test]
+fn contact_scenario_has_active_and_slack_repulsive_springs() {
+    let mut sc: Box<ContactScenario> = Box::default();
+    golden::contact_setup(&mut sc).unwrap();
+    let mesh = sc.buffer.mesh();
+    let x = sc.state.positions();
+    let (_, repulsive) = mesh.spring_runs();
+    let active = repulsive
+        .iter()
+        .filter(|s| (x[s.j() as usize] - x[s.i() as usize]).length() < s.rest_length())
+        .count();
+    assert!(
+        active > 0 && active < repulsive.len(),
+        "{active} of {}",
+        repulsive.len()
+    );
 }

@@ -1,29 +1,55 @@
 //! The elementary-function backend keeps its documented error bound.
 
-use springmesh::math::{cbrt, sqrt, SQRT_REL_ERROR};
+use springmesh::math::{cbrt, software_sqrt, sqrt, SQRT_REL_ERROR};
 
 /// Inputs spread log-uniformly over `decades` decades from `lo`.
 fn samples(lo: f64, decades: f64, n: usize) -> impl Iterator<Item = f32> {
     (0..n).map(move |i| (lo * 10f64.powf(decades * i as f64 / (n - 1) as f64)) as f32)
 }
 
+/// The worst relative error of `root` over eight decades.
+fn worst_sqrt_error(root: fn(f32) -> f32) -> f64 {
+    samples(1.0e-6, 8.0, 20_001)
+        .map(|x| {
+            let exact = (x as f64).sqrt();
+            (root(x) as f64 - exact).abs() / exact
+        })
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn sqrt_within_documented_bound_over_eight_decades() {
-    let mut worst = 0.0f64;
-    for x in samples(1.0e-6, 8.0, 20_001) {
-        let exact = (x as f64).sqrt();
-        worst = worst.max((sqrt(x) as f64 - exact).abs() / exact);
+    for (name, root) in [
+        ("sqrt", sqrt as fn(f32) -> f32),
+        ("software_sqrt", software_sqrt),
+    ] {
+        let worst = worst_sqrt_error(root);
+        assert!(
+            worst <= SQRT_REL_ERROR as f64,
+            "{name}: worst relative error {worst:e}"
+        );
     }
-    assert!(
-        worst <= SQRT_REL_ERROR as f64,
-        "worst relative error {worst:e}"
-    );
+}
+
+/// On the host `sqrt` is the SSE instruction, correctly rounded: the same bits as f64's root
+/// rounded to f32 (and as `libm::sqrtf`), which is what keeps the golden hashes.
+#[test]
+fn sqrt_is_correctly_rounded() {
+    for x in samples(1.0e-30, 60.0, 100_001) {
+        assert_eq!(
+            sqrt(x).to_bits(),
+            ((x as f64).sqrt() as f32).to_bits(),
+            "{x:e}"
+        );
+    }
 }
 
 #[test]
 fn sqrt_of_negative_is_nan_and_of_zero_is_zero() {
-    assert!(sqrt(-1.0).is_nan());
-    assert_eq!(sqrt(0.0), 0.0);
+    for root in [sqrt as fn(f32) -> f32, software_sqrt] {
+        assert!(root(-1.0).is_nan());
+        assert_eq!(root(0.0), 0.0);
+    }
 }
 
 #[test]

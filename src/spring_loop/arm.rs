@@ -19,28 +19,35 @@ use crate::math::Vec3;
 use crate::mesh::Mesh;
 use crate::spring::{Spring, LENGTH_FLOOR};
 
-/// Adds the force of every ordinary spring of `mesh` into `force`, reading positions `x` (m)
-/// and velocities `v` (m/s), as the portable loop does with `REPULSIVE = false`. Returns
-/// `false`, touching nothing, when a slice is shorter than the mesh's node count.
+/// Adds the force of every spring of `mesh` into `force`, reading positions `x` (m) and
+/// velocities `v` (m/s), as the portable loop does. Returns `false`, touching nothing, when a
+/// slice is shorter than the mesh's node count.
 #[allow(unsafe_code)]
 pub(crate) fn accumulate(mesh: &Mesh<'_>, x: &[Vec3], v: &[Vec3], force: &mut [Vec3]) -> bool {
     let n = mesh.node_count();
     if x.len() < n || v.len() < n || force.len() < n {
         return false;
     }
-    let springs = mesh.spring_runs().0;
+    let (ordinary, repulsive) = mesh.spring_runs();
     // SAFETY: the pointers are of live slices, the forces' borrowed exclusively; every spring
     // of a `Mesh` has `i, j < mesh.node_count()` (its invariant: checked when the spring was
     // added or the tables baked), and every slice is at least that long (checked above).
     // `Spring` and `Vec3` are `repr(C)`: 2 x u16 then 3 x f32, and 3 x f32.
     unsafe {
         spring_loop(
-            springs.as_ptr(),
-            springs.len(),
+            ordinary.as_ptr(),
+            ordinary.len(),
             x.as_ptr(),
             v.as_ptr(),
             force.as_mut_ptr(),
-        )
+        );
+        repulsive_loop(
+            repulsive.as_ptr(),
+            repulsive.len(),
+            x.as_ptr(),
+            v.as_ptr(),
+            force.as_mut_ptr(),
+        );
     }
     true
 }
@@ -48,9 +55,9 @@ pub(crate) fn accumulate(mesh: &Mesh<'_>, x: &[Vec3], v: &[Vec3], force: &mut [V
 /// One spring (its body is spelt out twice to unroll the loop by two: a taken branch costs 2
 /// to 4 cycles on the M4). Registers: r0 the next spring, r2 the positions, r3 velocities minus
 /// positions (bytes), r4 forces minus positions, r5 = 12 (bytes a `Vec3`); s16 = 1.0,
-/// s17 = the length floor.
+/// s17 = the length floor, s18 = 0. `$active` goes between the scalar force (s2) and its use.
 macro_rules! spring_body {
-    () => {
+    ($($active:literal)*) => {
         concat!(
             "ldrh r6, [r0], #2\n",
             "ldrh r7, [r0], #2\n",
@@ -88,6 +95,7 @@ macro_rules! spring_body {
             "vsub.f32 s2, s15, s12\n",
             "vmul.f32 s2, s13, s2\n",
             "vmla.f32 s2, s14, s1\n",
+            $($active,)*
             // F = f n: added into node i, subtracted from node j
             "vmul.f32 s3, s3, s2\n",
             "vmul.f32 s4, s4, s2\n",
@@ -108,6 +116,37 @@ macro_rules! spring_body {
     };
 }
 
+/// Saves registers, loads the constants and turns the count in r1 into the end pointer, with
+/// the flags set by `tst r1, #1` (odd count) just before.
+macro_rules! prologue {
+    () => {
+        concat!(
+            ".fpu fpv4-sp-d16\n",
+            "push {{r4-r7, lr}}\n",
+            "ldr r4, [sp, #20]\n",
+            "vpush {{s16-s18}}\n",
+            "subs r4, r4, r2\n",
+            "subs r3, r3, r2\n",
+            "movs r5, #12\n",
+            "vmov.f32 s16, #1.0\n",
+            "movw r12, #{floor_lo}\n",
+            "movt r12, #{floor_hi}\n",
+            "vmov s17, r12\n",
+            "mov.w r12, #0\n",
+            "vmov s18, r12\n",
+            "tst r1, #1\n",
+            "add.w r1, r0, r1, lsl #4\n",
+        )
+    };
+}
+
+/// Restores the registers and returns.
+macro_rules! epilogue {
+    () => {
+        concat!("vpop {{s16-s18}}\n", "pop {{r4-r7, pc}}\n")
+    };
+}
+
 /// `count` springs from `springs`; positions `x`, velocities `v`, forces `f`, one `Vec3` a node.
 ///
 /// # Safety
@@ -124,20 +163,8 @@ unsafe extern "C" fn spring_loop(
     // SAFETY: AAPCS: the arguments in r0..r3 and on the stack; r4-r7 and s16-s17 are saved and
     // restored, everything else used is caller-saved. No memory but the caller's arrays.
     core::arch::naked_asm!(
-        ".fpu fpv4-sp-d16",
-        "push {{r4-r7, lr}}",
-        "ldr r4, [sp, #20]",
-        "vpush {{s16-s17}}",
-        "subs r4, r4, r2",
-        "subs r3, r3, r2",
-        "movs r5, #12",
-        "vmov.f32 s16, #1.0",
-        "movw r12, #{floor_lo}",
-        "movt r12, #{floor_hi}",
-        "vmov s17, r12",
-        // r1 = the end of the springs; an odd count starts at the second copy.
-        "tst r1, #1",
-        "add.w r1, r0, r1, lsl #4",
+        prologue!(),
+        // An odd count starts at the second copy.
         "bne 2f",
         "cmp r0, r1",
         "beq 3f",
@@ -148,8 +175,43 @@ unsafe extern "C" fn spring_loop(
         "cmp r0, r1",
         "bne 1b",
         "3:",
-        "vpop {{s16-s17}}",
-        "pop {{r4-r7, pc}}",
+        epilogue!(),
+        floor_lo = const LENGTH_FLOOR.to_bits() & 0xffff,
+        floor_hi = const LENGTH_FLOOR.to_bits() >> 16,
+    )
+}
+
+/// As [`spring_loop`] for repulsive springs, which act only while `l < l0`: 4 instructions
+/// more a spring (`VCMP`, `VMRS`, `IT`, a conditional move of 0 into the scalar force; `PL`
+/// keeps it for `l < l0` only, NaN included, as Rust's `<` does), not unrolled.
+///
+/// # Safety
+/// As [`spring_loop`].
+#[allow(unsafe_code)]
+#[unsafe(naked)]
+unsafe extern "C" fn repulsive_loop(
+    springs: *const Spring,
+    count: usize,
+    x: *const Vec3,
+    v: *const Vec3,
+    f: *mut Vec3,
+) {
+    // SAFETY: as `spring_loop`.
+    core::arch::naked_asm!(
+        prologue!(),
+        "cmp r0, r1",
+        "beq 3f",
+        "1:",
+        spring_body!(
+            "vcmp.f32 s15, s12\n"
+            "vmrs APSR_nzcv, fpscr\n"
+            "it pl\n"
+            "vmovpl.f32 s2, s18\n"
+        ),
+        "cmp r0, r1",
+        "bne 1b",
+        "3:",
+        epilogue!(),
         floor_lo = const LENGTH_FLOOR.to_bits() & 0xffff,
         floor_hi = const LENGTH_FLOOR.to_bits() >> 16,
     )

@@ -2,14 +2,14 @@
 //! of every explicit step.
 //!
 //! Two implementations of the same arithmetic, bit for bit:
-//! - [`portable`]: Rust, for every target, and for the repulsive run everywhere;
-//! - `arm` (hard-float ARM only): the ordinary run in Thumb-2 assembly, 48 instructions a
-//!   spring on a Cortex-M4F instead of about 100 (`examples/mps2-an386/report.sh` counts both
-//!   under QEMU).
+//! - `portable`: Rust, for every other target;
+//! - `arm` (hard-float ARM only): Thumb-2 assembly, 48 instructions an ordinary spring on a
+//!   Cortex-M4F instead of about 100 (`examples/mps2-an386/report.sh` fits them under QEMU).
 
 #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
 mod arm;
-pub(crate) mod portable;
+#[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
+mod portable;
 
 use crate::math::Vec3;
 use crate::mesh::Mesh;
@@ -18,13 +18,17 @@ use crate::mesh::Mesh;
 /// velocities `v` (m/s). Same work for any state.
 #[inline]
 pub(crate) fn accumulate(mesh: &Mesh<'_>, x: &[Vec3], v: &[Vec3], force: &mut [Vec3]) {
-    let (ordinary, repulsive) = mesh.spring_runs();
     #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
-    let done = arm::accumulate(mesh, x, v, force);
-    #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
-    let done = false;
-    if !done {
-        portable::accumulate::<false>(ordinary, x, v, force);
+    if !arm::accumulate(mesh, x, v, force) {
+        // A state shorter than its mesh, which every step refuses before it gets here
+        // (`Error::StateMismatch`): NaN forces make the step report divergence, never a
+        // force without its springs.
+        force.fill(Vec3::new(f32::NAN, f32::NAN, f32::NAN));
     }
-    portable::accumulate::<true>(repulsive, x, v, force);
+    #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
+    {
+        let (ordinary, repulsive) = mesh.spring_runs();
+        portable::accumulate::<false>(ordinary, x, v, force);
+        portable::accumulate::<true>(repulsive, x, v, force);
+    }
 }

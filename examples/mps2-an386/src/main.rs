@@ -29,7 +29,7 @@ use cortex_m_semihosting::debug;
 mod stack;
 mod timing;
 mod timing_mesh;
-use golden::{LobeScenario, Scenario, SquareScenario, TetScenario};
+use golden::{ContactScenario, LobeScenario, Scenario, SquareScenario, TetScenario};
 use springmesh::mesh::{Mesh, SquareMesh};
 use springmesh::{Integrator, Load, PositionVerlet, Probe, ProbeSettings, State, Tool, Vec3};
 use timing_mesh::mesh;
@@ -83,6 +83,7 @@ fn main() -> ! {
     static mut SQ: SquareScenario = SquareScenario::new();
     static mut TE: TetScenario = TetScenario::new();
     static mut LOBE: LobeScenario = LobeScenario::new();
+    static mut CONTACT: ContactScenario = ContactScenario::new();
     static mut TIMING: Timing = Timing::new();
     static mut PROBE: Probe<8> = Probe::new();
     static mut TOUR_PROBE: Probe<4> = Probe::new();
@@ -124,6 +125,12 @@ fn main() -> ! {
     for (k, name) in golden::METHODS.iter().enumerate() {
         match golden::lobe(LOBE, k) {
             Ok(h) => say!("hash lobe {} {:016x}", name, h),
+            Err(_) => failures += 1,
+        }
+    }
+    for (k, name) in golden::METHODS.iter().enumerate() {
+        match golden::contact(CONTACT, k) {
+            Ok(h) => say!("hash contact {} {:016x}", name, h),
             Err(_) => failures += 1,
         }
     }

@@ -4,7 +4,9 @@
 //! Regenerate after a deliberate change of results:
 //! `cargo run -q -p springmesh-host-tests --bin golden > host-tests/golden/hashes.txt`
 
-use springmesh_host_tests::golden::{self, LobeScenario, SquareScenario, TetScenario, METHODS};
+use springmesh_host_tests::golden::{
+    self, ContactScenario, LobeScenario, SquareScenario, TetScenario, METHODS,
+};
 
 fn main() {
     let mut sq: Box<SquareScenario> = Box::default();
@@ -21,5 +23,10 @@ fn main() {
     for (k, name) in METHODS.iter().enumerate() {
         let h = golden::lobe(&mut lobe, k).expect("lobe scenario failed");
         println!("hash lobe {name} {h:016x}");
+    }
+    let mut contact: Box<ContactScenario> = Box::default();
+    for (k, name) in METHODS.iter().enumerate() {
+        let h = golden::contact(&mut contact, k).expect("contact scenario failed");
+        println!("hash contact {name} {h:016x}");
     }
 }
