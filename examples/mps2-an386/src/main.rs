@@ -51,6 +51,25 @@ const BIG: SquareMesh = mesh(40, 20);
 type Timing =
     Scenario<{ BIG.node_count() }, { BIG.spring_count() }, { timing::BOX.tetrahedron_count() }>;
 
+/// The golden scenarios' storage, one static.
+struct Goldens {
+    square: SquareScenario,
+    tet: TetScenario,
+    lobe: LobeScenario,
+    contact: ContactScenario,
+}
+
+impl Goldens {
+    const fn new() -> Self {
+        Goldens {
+            square: SquareScenario::new(),
+            tet: TetScenario::new(),
+            lobe: LobeScenario::new(),
+            contact: ContactScenario::new(),
+        }
+    }
+}
+
 /// SysTick wraps (every 2^24 ticks), counted by its exception.
 static WRAPS: AtomicU32 = AtomicU32::new(0);
 
@@ -80,10 +99,7 @@ fn instructions_since(start: (u32, u32)) -> u32 {
 
 #[entry]
 fn main() -> ! {
-    static mut SQ: SquareScenario = SquareScenario::new();
-    static mut TE: TetScenario = TetScenario::new();
-    static mut LOBE: LobeScenario = LobeScenario::new();
-    static mut CONTACT: ContactScenario = ContactScenario::new();
+    static mut GOLDEN: Goldens = Goldens::new();
     static mut TIMING: Timing = Timing::new();
     static mut PROBE: Probe<8> = Probe::new();
     static mut TOUR_PROBE: Probe<4> = Probe::new();
@@ -110,40 +126,45 @@ fn main() -> ! {
 
     let mut failures = 0u32;
     for (k, name) in golden::METHODS.iter().enumerate() {
-        match golden::square(SQ, k) {
+        match golden::square(&mut GOLDEN.square, k) {
             Ok(h) => say!("hash square {} {:016x}", name, h),
             Err(_) => failures += 1,
         }
     }
     for (k, name) in golden::METHODS.iter().enumerate() {
-        match golden::tet(TE, k) {
+        match golden::tet(&mut GOLDEN.tet, k) {
             Ok(h) => say!("hash tet {} {:016x}", name, h),
             Err(_) => failures += 1,
         }
     }
     // The baked organ sample, read from its flash tables.
     for (k, name) in golden::METHODS.iter().enumerate() {
-        match golden::lobe(LOBE, k) {
+        match golden::lobe(&mut GOLDEN.lobe, k) {
             Ok(h) => say!("hash lobe {} {:016x}", name, h),
             Err(_) => failures += 1,
         }
     }
     for (k, name) in golden::METHODS.iter().enumerate() {
-        match golden::contact(CONTACT, k) {
+        match golden::contact(&mut GOLDEN.contact, k) {
             Ok(h) => say!("hash contact {} {:016x}", name, h),
             Err(_) => failures += 1,
         }
     }
 
-    failures += stack_report(SQ, TE, LOBE, PROBE);
+    failures += stack_report(&mut GOLDEN.square, &mut GOLDEN.tet, &mut GOLDEN.lobe, PROBE);
 
     // One position Verlet step of the baked lobe.
     match golden::lobe::MESH.mesh() {
         Ok(mesh) => {
-            let _ = LOBE.state.reset(&mesh);
+            let _ = GOLDEN.lobe.state.reset(&mesh);
             let start = now();
             let ok = PositionVerlet
-                .step(&mesh, &LOBE.loads, &mut LOBE.state, golden::LOBE_DT)
+                .step(
+                    &mesh,
+                    &GOLDEN.lobe.loads,
+                    &mut GOLDEN.lobe.state,
+                    golden::LOBE_DT,
+                )
                 .is_ok();
             let n = instructions_since(start);
             say!(
@@ -234,7 +255,7 @@ fn main() -> ! {
         }
         Err(_) => failures += 1,
     }
-    failures += api_tour(SQ, TOUR_PROBE, COPY);
+    failures += api_tour(&mut GOLDEN.square, TOUR_PROBE, COPY);
     say!("done, {} failures", failures);
     debug::exit(if failures == 0 {
         debug::EXIT_SUCCESS
