@@ -308,8 +308,11 @@ pub fn contact_setup(sc: &mut ContactScenario) -> Result<(), Error> {
     }
     for i in 0..7u16 {
         let (a, b) = (i, 8 + i + 1);
-        let d = sc.buffer.mesh().rest_positions()[b as usize]
-            - sc.buffer.mesh().rest_positions()[a as usize];
+        let rest = sc.buffer.mesh().rest_positions();
+        let (Some(pa), Some(pb)) = (rest.get(a as usize), rest.get(b as usize)) else {
+            return Err(Error::IndexOutOfRange);
+        };
+        let d = *pb - *pa;
         let scale = if i % 2 == 0 { 1.5 } else { 0.5 };
         sc.buffer
             .add_repulsive_spring_with_rest(a, b, scale * d.length(), 0.01)?;

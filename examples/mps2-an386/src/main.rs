@@ -177,45 +177,8 @@ fn main() -> ! {
         Err(_) => failures += 1,
     }
 
-    // Instructions per step on every timing mesh: after 3 warm-up steps, then after 50 more,
-    // to show the count does not depend on the state.
     let t = TIMING;
-    for (m, mesh_name) in timing::NAMES.iter().enumerate() {
-        for (k, name) in golden::METHODS.iter().enumerate() {
-            t.loads.clear_forces();
-            let built = timing::build(m, &mut t.buffer).and_then(|node| {
-                t.loads
-                    .set_force(node, Vec3::new(0.0, -0.1, 0.0))
-                    .and(t.state.reset(&t.buffer.mesh()))
-            });
-            if built.is_err() {
-                failures += 1;
-                continue;
-            }
-            let view = t.buffer.mesh();
-            let integ = t.suite.get(k);
-            let dt = timing::dt(m);
-            let mut counts = [0u32; 2];
-            for (slot, warm) in [(0usize, 3usize), (1, 50)] {
-                for _ in 0..warm {
-                    let _ = integ.step(&view, &t.loads, &mut t.state, dt);
-                }
-                let start = now();
-                let ok = integ.step(&view, &t.loads, &mut t.state, dt).is_ok();
-                counts[slot] = if ok { instructions_since(start) } else { 0 };
-                failures += !ok as u32;
-            }
-            say!(
-                "instructions mesh {} nodes {} springs {} {} {} then {}",
-                mesh_name,
-                view.node_count(),
-                view.spring_count(),
-                name,
-                counts[0],
-                counts[1]
-            );
-        }
-    }
+    failures += instruction_report(t);
     // The haptic probe: instructions of one contact tick (the scan of every node and the
     // coupling) while pressing into the right edge of the 200-node mesh.
     let pmesh = mesh(20, 10);
@@ -263,6 +226,51 @@ fn main() -> ! {
         debug::EXIT_FAILURE
     });
     halt()
+}
+
+/// Prints the instructions of one step of every integrator on every timing mesh, after 3
+/// warm-up steps and again after 50 more, to show the count does not depend on the state.
+/// Returns the number of failures.
+#[inline(never)]
+fn instruction_report(t: &mut Timing) -> u32 {
+    let mut failures = 0u32;
+    for (m, mesh_name) in timing::NAMES.iter().enumerate() {
+        for (k, name) in golden::METHODS.iter().enumerate() {
+            t.loads.clear_forces();
+            let built = timing::build(m, &mut t.buffer).and_then(|node| {
+                t.loads
+                    .set_force(node, Vec3::new(0.0, -0.1, 0.0))
+                    .and(t.state.reset(&t.buffer.mesh()))
+            });
+            if built.is_err() {
+                failures += 1;
+                continue;
+            }
+            let view = t.buffer.mesh();
+            let integ = t.suite.get(k);
+            let dt = timing::dt(m);
+            let mut counts = [0u32; 2];
+            for (slot, warm) in [(0usize, 3usize), (1, 50)] {
+                for _ in 0..warm {
+                    let _ = integ.step(&view, &t.loads, &mut t.state, dt);
+                }
+                let start = now();
+                let ok = integ.step(&view, &t.loads, &mut t.state, dt).is_ok();
+                counts[slot] = if ok { instructions_since(start) } else { 0 };
+                failures += !ok as u32;
+            }
+            say!(
+                "instructions mesh {} nodes {} springs {} {} {} then {}",
+                mesh_name,
+                view.node_count(),
+                view.spring_count(),
+                name,
+                counts[0],
+                counts[1]
+            );
+        }
+    }
+    failures
 }
 
 /// The probe of the timing and stack runs: stiff, limited, at the mesh rate.

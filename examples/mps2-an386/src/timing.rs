@@ -50,7 +50,11 @@ pub fn build<const N: usize, const S: usize, const T: usize>(
             Ok(CHAIN - 1)
         }
         1..=3 => {
-            let m = [mesh(100, 2), mesh(10, 5), mesh(40, 20)][k - 1];
+            let m = match k {
+                1 => mesh(100, 2),
+                2 => mesh(10, 5),
+                _ => mesh(40, 20),
+            };
             m.build(b)?;
             m.pin_left_edge(b)?;
             m.middle().ok_or(Error::IndexOutOfRange)
