@@ -57,6 +57,8 @@
 //!   tables) and baked tables.
 //! - [`state`]: the [`State`] a step advances, and the energies and displacements read from it.
 //! - [`load`]: the [`Load`] trait and the application's [`Loads`].
+//! - [`lengths`]: spring lengths without a square root or a division, for 1 kHz on a
+//!   Cortex-M4F.
 //! - [`stability`]: safe step bounds (Gershgorin) for each integrator and for a haptic
 //!   coupling.
 //! - [`probe`]: the haptic tool: tool position in, a bounded force out, every tick.
@@ -103,6 +105,7 @@
 
 pub mod error;
 pub mod integrate;
+pub mod lengths;
 pub mod load;
 pub mod material;
 pub mod math;

@@ -82,6 +82,33 @@ impl Spring {
         n * if active { f } else { 0.0 }
     }
 
+    /// [`force`](Self::force) with the length from the kept inverse length `r` (1/m), which
+    /// it refines by fixed Newton steps and keeps ([`lengths`](crate::lengths)): `l = l^2 r`,
+    /// `n = d r`. What the spring loop of [`Refined`](crate::integrate::Refined) computes.
+    ///
+    /// ```
+    /// use springmesh::{Spring, Vec3};
+    /// let s = Spring::new(0, 1, 0.01, 40.0, 0.0);
+    /// let d = Vec3::new(0.011, 0.0, 0.0);
+    /// // From 2% off, three Newton steps land on f32's rounding.
+    /// let mut r = 1.02 / 0.011;
+    /// let f = s.force_refined::<false>(d, Vec3::ZERO, &mut r);
+    /// let exact = s.force::<false>(d, Vec3::ZERO);
+    /// assert!((f.x - exact.x).abs() <= 1e-6 * exact.x.abs());
+    /// assert!((r * 0.011 - 1.0).abs() < 1e-6);
+    /// ```
+    #[inline(always)]
+    pub fn force_refined<const REPULSIVE: bool>(&self, d: Vec3, w: Vec3, r: &mut f32) -> Vec3 {
+        let l2 = d.length_squared();
+        let inv_l = crate::lengths::refine(l2, *r);
+        *r = inv_l;
+        let l = l2 * inv_l;
+        let n = d * inv_l;
+        let f = self.k * (l - self.rest) + self.c * w.dot(n);
+        let active = !REPULSIVE || l < self.rest;
+        n * if active { f } else { 0.0 }
+    }
+
     /// Potential energy (J) stored at separation `d` (m): `k (l - l0)^2 / 2`.
     pub fn energy(&self, d: Vec3) -> f32 {
         let s = d.length() - self.rest;

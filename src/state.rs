@@ -1,6 +1,7 @@
 //! [`State`]: what a step changes, positions, velocities and the force scratch, in RAM.
 
 use crate::error::{finite_vec, Error, Param};
+use crate::lengths::SpringLengths;
 use crate::load::Load;
 use crate::math::Vec3;
 use crate::mesh::Mesh;
@@ -37,6 +38,9 @@ pub struct State<const N: usize> {
     /// history (Stormer Verlet's `x - x_old`, a velocity) know when theirs is stale. Moving a
     /// node does not bump it: the history is a velocity, still valid at the new position.
     pub(crate) revision: u32,
+    /// Bumped by every move of a node from outside a step ([`set_position`](Self::set_position),
+    /// a reset), so that kept spring lengths know when theirs are stale.
+    pub(crate) placement: u32,
 }
 
 impl<const N: usize> Default for State<N> {
@@ -57,6 +61,7 @@ impl<const N: usize> State<N> {
             vel: [Vec3::ZERO; N],
             force: [Vec3::ZERO; N],
             revision: 0,
+            placement: 0,
         }
     }
 
@@ -91,6 +96,7 @@ impl<const N: usize> State<N> {
         }
         self.nodes = n;
         self.touch();
+        self.placement = self.placement.wrapping_add(1);
     }
 
     pub(crate) fn touch(&mut self) {
@@ -130,6 +136,7 @@ impl<const N: usize> State<N> {
         finite_vec(position, Param::Position)?;
         let i = self.node_index(i)?;
         self.pos[i] = position;
+        self.placement = self.placement.wrapping_add(1);
         Ok(())
     }
 
@@ -241,22 +248,47 @@ impl<const N: usize> State<N> {
         });
     }
 
-    fn add_spring_forces(&mut self, mesh: &Mesh<'_>) {
+    fn add_spring_forces(&mut self, mesh: &Mesh<'_>, lengths: SpringLengths<'_>) {
         let n = self.node_count();
-        crate::spring_loop::accumulate(mesh, &self.pos[..n], &self.vel[..n], &mut self.force[..n]);
+        let (x, v, f) = (&self.pos[..n], &self.vel[..n], &mut self.force[..n]);
+        match lengths {
+            SpringLengths::Exact => crate::spring_loop::accumulate(mesh, x, v, f),
+            SpringLengths::Refined { inv, fresh } => {
+                if !fresh {
+                    crate::lengths::set_exactly(inv, mesh, x);
+                }
+                crate::spring_loop::accumulate_refined(mesh, x, v, f, inv)
+            }
+        }
     }
 
     /// Evaluates the net force on every node into the force buffer from the present
     /// positions and velocities: loads, springs and dampers. Same work for any state.
     pub(crate) fn compute_forces(&mut self, mesh: &Mesh<'_>, loads: &dyn Load) {
+        self.compute_forces_with(mesh, loads, SpringLengths::Exact);
+    }
+
+    /// [`compute_forces`](Self::compute_forces), the springs' lengths found as `lengths` says.
+    pub(crate) fn compute_forces_with(
+        &mut self,
+        mesh: &Mesh<'_>,
+        loads: &dyn Load,
+        lengths: SpringLengths<'_>,
+    ) {
         self.apply_loads(mesh, loads);
-        self.add_spring_forces(mesh);
+        self.add_spring_forces(mesh, lengths);
     }
 
     /// Drifts every node by `x += v h` (`h` in s), then evaluates the forces at the new
     /// positions, as [`compute_forces`](Self::compute_forces): the first half of position
     /// Verlet, with the drift and the weights in one pass.
-    pub(crate) fn drift_then_forces(&mut self, mesh: &Mesh<'_>, loads: &dyn Load, h: f32) {
+    pub(crate) fn drift_then_forces(
+        &mut self,
+        mesh: &Mesh<'_>,
+        loads: &dyn Load,
+        h: f32,
+        lengths: SpringLengths<'_>,
+    ) {
         let n = self.node_count();
         crate::node_loop::drift_weights(
             &mut self.pos[..n],
@@ -267,7 +299,7 @@ impl<const N: usize> State<N> {
             loads.gravity(),
         );
         self.add_point_forces(loads);
-        self.add_spring_forces(mesh);
+        self.add_spring_forces(mesh, lengths);
     }
 
     /// The kick `v += f (w a)` and the drift `x += v b` (`a`, `b` in s) of every node, kick

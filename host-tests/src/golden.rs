@@ -4,9 +4,11 @@
 //!
 //! Each scenario builds a mesh, loads it, steps one integrator [`STEPS`] times and hashes the
 //! bits of every position and velocity. IEEE 754 makes `+ - * /` and `sqrt` correctly
-//! rounded, Rust does not fuse multiply-adds unasked, and `libm` is plain Rust, so the host
-//! and a Cortex-M4F must agree to the bit.
+//! rounded, Rust does not fuse multiply-adds unasked, and the kernel's
+//! spring and node loops on the chip do the host's operations in the host's order, so the
+//! host and a Cortex-M4F must agree to the bit.
 
+use springmesh::integrate::Refined;
 use springmesh::material::Material;
 use springmesh::mesh::{Mesh, MeshBuffer, Split, SpringParams, SquareMesh, TetBox};
 use springmesh::{
@@ -36,7 +38,7 @@ pub const TET: TetBox = TetBox::new([3, 2, 2], 0.01, Split::Six);
 pub const TET_DT: f32 = 5.0e-4;
 
 /// The integrators, by name.
-pub const METHODS: [&str; 7] = [
+pub const METHODS: [&str; 9] = [
     "explicit_euler",
     "semi_implicit_euler",
     "stormer_verlet",
@@ -44,6 +46,8 @@ pub const METHODS: [&str; 7] = [
     "implicit_euler",
     "pbd",
     "xpbd",
+    "semi_implicit_euler_refined",
+    "position_verlet_refined",
 ];
 
 /// Implicit Euler's settings in the golden runs: fixed work.
@@ -64,6 +68,8 @@ pub struct Suite<const N: usize, const S: usize> {
     implicit: ImplicitEuler<N>,
     pbd: Pbd<N>,
     xpbd: Xpbd<N, S>,
+    semi_refined: Refined<SemiImplicitEuler, S>,
+    verlet_refined: Refined<PositionVerlet, S>,
 }
 
 impl<const N: usize, const S: usize> Default for Suite<N, S> {
@@ -73,7 +79,7 @@ impl<const N: usize, const S: usize> Default for Suite<N, S> {
 }
 
 impl<const N: usize, const S: usize> Suite<N, S> {
-    /// The seven integrators, with their default settings until [`get`](Self::get).
+    /// The seven integrators and two refined ones, with their default settings until [`get`](Self::get).
     pub const fn new() -> Self {
         Suite {
             explicit: ExplicitEuler,
@@ -83,6 +89,8 @@ impl<const N: usize, const S: usize> Suite<N, S> {
             implicit: ImplicitEuler::new(),
             pbd: Pbd::new(),
             xpbd: Xpbd::new(),
+            semi_refined: Refined::new(SemiImplicitEuler),
+            verlet_refined: Refined::new(PositionVerlet),
         }
     }
 
@@ -103,7 +111,15 @@ impl<const N: usize, const S: usize> Suite<N, S> {
                 &mut self.implicit
             }
             5 => &mut self.pbd,
-            _ => &mut self.xpbd,
+            6 => &mut self.xpbd,
+            7 => {
+                self.semi_refined.lengths.forget();
+                &mut self.semi_refined
+            }
+            _ => {
+                self.verlet_refined.lengths.forget();
+                &mut self.verlet_refined
+            }
         }
     }
 }

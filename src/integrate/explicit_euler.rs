@@ -1,5 +1,7 @@
+use super::refined::Advance;
 use super::{begin, Integrator, StepReport};
 use crate::error::Error;
+use crate::lengths::SpringLengths;
 use crate::load::Load;
 use crate::mesh::Mesh;
 use crate::state::State;
@@ -34,19 +36,32 @@ use crate::state::State;
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct ExplicitEuler;
 
-impl<const N: usize> Integrator<N> for ExplicitEuler {
-    fn step(
+impl<const N: usize> Advance<N> for ExplicitEuler {
+    fn advance(
         &mut self,
         mesh: &Mesh<'_>,
         loads: &dyn Load,
         s: &mut State<N>,
         dt: f32,
+        lengths: SpringLengths<'_>,
     ) -> Result<StepReport, Error> {
         begin(mesh, loads, s, dt)?;
-        s.compute_forces(mesh, loads);
+        s.compute_forces_with(mesh, loads, lengths);
         let sum = s.update_nodes::<false>(mesh, dt, dt);
         s.finish(sum)?;
         Ok(StepReport::default())
+    }
+}
+
+impl<const N: usize> Integrator<N> for ExplicitEuler {
+    fn step(
+        &mut self,
+        mesh: &Mesh<'_>,
+        loads: &dyn Load,
+        state: &mut State<N>,
+        dt: f32,
+    ) -> Result<StepReport, Error> {
+        self.advance(mesh, loads, state, dt, SpringLengths::Exact)
     }
 
     fn safe_step(&self, mesh: &Mesh<'_>, state: &mut State<N>) -> Option<f32> {

@@ -21,13 +21,16 @@
 //! | [`Pbd`] | 1 | 1 force evaluation + constraint sweeps | as semi-implicit Euler; constraints bound the strain | `12 N` |
 //! | [`Xpbd`] | 1 | constraint sweeps | any step, stiffness independent of step and sweeps | `12 N + 4 S` |
 //!
-//! Each has a runnable example at its type.
+//! Each has a runnable example at its type. The four explicit ones ([`Explicit`]) also step
+//! wrapped in [`Refined`], their spring lengths refined from the last step's instead of a
+//! square root and a division ([`lengths`](crate::lengths)).
 
 mod explicit_euler;
 pub mod implicit_euler;
 mod pbd;
 pub mod position_based;
 mod position_verlet;
+mod refined;
 mod semi_implicit_euler;
 mod stormer_verlet;
 mod xpbd;
@@ -36,6 +39,7 @@ pub use explicit_euler::ExplicitEuler;
 pub use implicit_euler::{ImplicitEuler, NewtonSettings, Termination};
 pub use pbd::{Pbd, PbdSettings};
 pub use position_verlet::PositionVerlet;
+pub use refined::{Explicit, Refined};
 pub use semi_implicit_euler::SemiImplicitEuler;
 pub use stormer_verlet::StormerVerlet;
 pub use xpbd::Xpbd;

@@ -1,5 +1,7 @@
+use super::refined::Advance;
 use super::{begin, Integrator, StepReport};
 use crate::error::Error;
+use crate::lengths::SpringLengths;
 use crate::load::Load;
 use crate::mesh::Mesh;
 use crate::state::State;
@@ -39,20 +41,33 @@ use crate::state::State;
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct PositionVerlet;
 
-impl<const N: usize> Integrator<N> for PositionVerlet {
-    fn step(
+impl<const N: usize> Advance<N> for PositionVerlet {
+    fn advance(
         &mut self,
         mesh: &Mesh<'_>,
         loads: &dyn Load,
         s: &mut State<N>,
         dt: f32,
+        lengths: SpringLengths<'_>,
     ) -> Result<StepReport, Error> {
         begin(mesh, loads, s, dt)?;
         let half = 0.5 * dt;
-        s.drift_then_forces(mesh, loads, half);
+        s.drift_then_forces(mesh, loads, half, lengths);
         let sum = s.update_nodes::<true>(mesh, dt, half);
         s.finish(sum)?;
         Ok(StepReport::default())
+    }
+}
+
+impl<const N: usize> Integrator<N> for PositionVerlet {
+    fn step(
+        &mut self,
+        mesh: &Mesh<'_>,
+        loads: &dyn Load,
+        state: &mut State<N>,
+        dt: f32,
+    ) -> Result<StepReport, Error> {
+        self.advance(mesh, loads, state, dt, SpringLengths::Exact)
     }
 
     fn safe_step(&self, mesh: &Mesh<'_>, state: &mut State<N>) -> Option<f32> {

@@ -1,5 +1,7 @@
+use super::refined::Advance;
 use super::{begin, Integrator, StepReport};
 use crate::error::Error;
+use crate::lengths::SpringLengths;
 use crate::load::Load;
 use crate::math::Vec3;
 use crate::mesh::Mesh;
@@ -88,13 +90,14 @@ impl<const N: usize> StormerVerlet<N> {
     }
 }
 
-impl<const N: usize> Integrator<N> for StormerVerlet<N> {
-    fn step(
+impl<const N: usize> Advance<N> for StormerVerlet<N> {
+    fn advance(
         &mut self,
         mesh: &Mesh<'_>,
         loads: &dyn Load,
         m: &mut State<N>,
         dt: f32,
+        lengths: SpringLengths<'_>,
     ) -> Result<StepReport, Error> {
         begin(mesh, loads, m, dt)?;
         let n = m.node_count();
@@ -102,7 +105,7 @@ impl<const N: usize> Integrator<N> for StormerVerlet<N> {
         if fresh {
             crate::node_loop::scale(&mut m.vel[..n], &self.disp[..n], 1.0 / dt);
         }
-        m.compute_forces(mesh, loads);
+        m.compute_forces_with(mesh, loads, lengths);
         if !fresh {
             // The first step: the displacement of a step back, `v dt - a dt^2 / 2`.
             let back = -0.5 * (dt * dt);
@@ -128,6 +131,18 @@ impl<const N: usize> Integrator<N> for StormerVerlet<N> {
         self.revision = Some((m.revision, mesh.revision));
         result?;
         Ok(StepReport::default())
+    }
+}
+
+impl<const N: usize> Integrator<N> for StormerVerlet<N> {
+    fn step(
+        &mut self,
+        mesh: &Mesh<'_>,
+        loads: &dyn Load,
+        state: &mut State<N>,
+        dt: f32,
+    ) -> Result<StepReport, Error> {
+        self.advance(mesh, loads, state, dt, SpringLengths::Exact)
     }
 
     fn safe_step(&self, mesh: &Mesh<'_>, state: &mut State<N>) -> Option<f32> {

@@ -1,63 +1,145 @@
-//! The ordinary spring loop in Thumb-2 assembly for hard-float Cortex-M (ARMv7E-M and up).
+//! The spring loops in Thumb-2 assembly for hard-float Cortex-M (ARMv7E-M and up).
 //!
-//! The same operations as [`Spring::force`](crate::spring::Spring::force), in the same order
-//! and with the same roundings, so the result is bit for bit the portable loop's (the golden
-//! hashes, computed on the host and under QEMU, show it). `VMLA.F32` rounds its product before
-//! the add (ARMv7-M ARM, A7.7.50), so `a + b * c` stays two roundings as in Rust.
+//! The same operations as [`Spring::force`](crate::spring::Spring::force) and
+//! `Spring::force_refined`, in the same order and with the same roundings, so the results are
+//! bit for bit the portable loop's (the golden hashes, computed on the host and under QEMU,
+//! show it). `VMLA.F32` rounds its product before the add (ARMv7-M ARM, A7.7.50), so
+//! `a + b * c` stays two roundings as in Rust.
 //!
 //! Why assembly: stable Rust exposes no FPU target feature on these targets, so `VSQRT.F32` is
 //! reachable only through a call, which makes LLVM spill the loop's live values around it; and
 //! the portable loop's index checks and address arithmetic cost another 20 instructions a spring.
-//! Here a spring is 47 instructions (two loops unrolled: 48 with the loop's own):
+//! Here an exact spring is 47 instructions (the loop unrolled by two: 48 with its own):
 //! 2 loads of the indices, 1 of rest length, stiffness and damping (`VLDM`), 2 `MLA` for the
 //! node addresses, 2 adds for the velocities, 4 `VLDM` of positions and velocities, 6
 //! subtractions, 3 for the squared length, `VSQRT`, the length floor's add, `VDIV`, 3 for the
-//! unit vector, 3 for the damper's `w . n`, 3 for the scalar force, 3 for the force vector, and 2 x
-//! 6 to add it into both nodes (`VLDM`, 3 adds, `VSTM` and the address).
+//! unit vector, 3 for the damper's `w . n`, 3 for the scalar force, 3 for the force vector, and
+//! 2 x 6 to add it into both nodes (`VLDM`, 3 adds, `VSTM` and the address). A refined spring
+//! trades `VSQRT`, the add and `VDIV` (3 instructions, 29 cycles) for 18 one-cycle ones: the
+//! kept inverse length's load and store, the softening, the half, 3 Newton steps of 4, the
+//! magnitude and `l = l^2 r`.
 
+#![allow(unsafe_code)]
+
+use crate::lengths::{NEWTON_STEPS, SOFTENING};
 use crate::math::Vec3;
 use crate::mesh::Mesh;
 use crate::spring::{Spring, LENGTH_FLOOR};
 
+/// The node count of `mesh` when every slice is at least that long.
+fn checked(mesh: &Mesh<'_>, x: &[Vec3], v: &[Vec3], force: &[Vec3]) -> bool {
+    let n = mesh.node_count();
+    x.len() >= n && v.len() >= n && force.len() >= n
+}
+
+// SAFETY (both wrappers): the pointers are of live slices, the forces' (and inverse lengths')
+// borrowed exclusively; every spring of a `Mesh` has `i, j < mesh.node_count()` (its
+// invariant: checked when the spring was added or the tables baked), and every node slice is
+// at least that long (`checked`). `Spring` and `Vec3` are `repr(C)`: 2 x u16 then 3 x f32,
+// and 3 x f32.
+
 /// Adds the force of every spring of `mesh` into `force`, reading positions `x` (m) and
 /// velocities `v` (m/s), as the portable loop does. Returns `false`, touching nothing, when a
 /// slice is shorter than the mesh's node count.
-#[allow(unsafe_code)]
 pub(crate) fn accumulate(mesh: &Mesh<'_>, x: &[Vec3], v: &[Vec3], force: &mut [Vec3]) -> bool {
-    let n = mesh.node_count();
-    if x.len() < n || v.len() < n || force.len() < n {
+    if !checked(mesh, x, v, force) {
         return false;
     }
     let (ordinary, repulsive) = mesh.spring_runs();
-    // SAFETY: the pointers are of live slices, the forces' borrowed exclusively; every spring
-    // of a `Mesh` has `i, j < mesh.node_count()` (its invariant: checked when the spring was
-    // added or the tables baked), and every slice is at least that long (checked above).
-    // `Spring` and `Vec3` are `repr(C)`: 2 x u16 then 3 x f32, and 3 x f32.
+    let (x, v, f) = (x.as_ptr(), v.as_ptr(), force.as_mut_ptr());
+    // SAFETY: see above.
     unsafe {
-        spring_loop(
+        spring_loop(ordinary.as_ptr(), ordinary.len(), x, v, f);
+        repulsive_loop(repulsive.as_ptr(), repulsive.len(), x, v, f);
+    }
+    true
+}
+
+/// [`accumulate`] with each spring's length from its kept inverse length in `inv` (one a
+/// spring of the mesh), refined and kept. Returns `false`, touching nothing, when a slice is
+/// too short.
+pub(crate) fn accumulate_refined(
+    mesh: &Mesh<'_>,
+    x: &[Vec3],
+    v: &[Vec3],
+    force: &mut [Vec3],
+    inv: &mut [f32],
+) -> bool {
+    if !checked(mesh, x, v, force) || inv.len() < mesh.spring_count() {
+        return false;
+    }
+    let (ordinary, repulsive) = mesh.spring_runs();
+    let (x, v, f) = (x.as_ptr(), v.as_ptr(), force.as_mut_ptr());
+    let (inv_o, inv_r) = inv.split_at_mut(ordinary.len());
+    // SAFETY: see above; `inv` has one element a spring of each run.
+    unsafe {
+        refined_loop(
             ordinary.as_ptr(),
             ordinary.len(),
-            x.as_ptr(),
-            v.as_ptr(),
-            force.as_mut_ptr(),
+            x,
+            v,
+            f,
+            inv_o.as_mut_ptr(),
         );
-        repulsive_loop(
+        refined_repulsive_loop(
             repulsive.as_ptr(),
             repulsive.len(),
-            x.as_ptr(),
-            v.as_ptr(),
-            force.as_mut_ptr(),
+            x,
+            v,
+            f,
+            inv_r.as_mut_ptr(),
         );
     }
     true
 }
 
-/// One spring (its body is spelt out twice to unroll the loop by two: a taken branch costs 2
-/// to 4 cycles on the M4). Registers: r0 the next spring, r2 the positions, r3 velocities minus
-/// positions (bytes), r4 forces minus positions, r5 = 12 (bytes a `Vec3`); s16 = 1.0,
-/// s17 = the length floor, s18 = 0. `$active` goes between the scalar force (s2) and its use.
+/// The exact length: s15 = l, s0 = 1 / (l + floor), with s16 = 1.0 and s17 = the floor.
+macro_rules! exact_length {
+    () => {
+        concat!(
+            "vsqrt.f32 s15, s15\n",
+            "vadd.f32 s0, s15, s17\n",
+            "vdiv.f32 s0, s16, s0\n",
+        )
+    };
+}
+
+/// One Newton step for `r = 1 / sqrt(a)`: `r = r (1.5 - h r^2)` with h = a / 2 in s1.
+macro_rules! newton {
+    () => {
+        concat!(
+            "vmul.f32 s2, s0, s0\n",
+            "vmul.f32 s2, s1, s2\n",
+            "vsub.f32 s2, s16, s2\n",
+            "vmul.f32 s0, s0, s2\n",
+        )
+    };
+}
+
+/// The refined length: s0 = r from the kept inverse length at r8 (kept back, r8 advanced),
+/// s15 = l^2 r, with s16 = 1.5, s17 = the softening and s19 = 0.5.
+macro_rules! refined_length {
+    () => {
+        concat!(
+            "vldmia r8, {{s0}}\n",
+            "vadd.f32 s1, s15, s17\n",
+            "vmul.f32 s1, s19, s1\n",
+            newton!(),
+            newton!(),
+            newton!(),
+            "vabs.f32 s0, s0\n",
+            "vstmia r8!, {{s0}}\n",
+            "vmul.f32 s15, s15, s0\n",
+        )
+    };
+}
+
+/// One spring. Registers: r0 the next spring, r2 the positions, r3 velocities minus positions
+/// (bytes), r4 forces minus positions, r5 = 12 (bytes a `Vec3`), s18 = 0. `$length` takes
+/// the squared length in s15 to the length in s15 and the inverse length in s0; `$active`
+/// goes between the scalar force (s2) and its use.
 macro_rules! spring_body {
-    ($($active:literal)*) => {
+    ($length:expr $(, $active:expr)*) => {
         concat!(
             "ldrh r6, [r0], #2\n",
             "ldrh r7, [r0], #2\n",
@@ -77,13 +159,11 @@ macro_rules! spring_body {
             "vsub.f32 s9, s9, s6\n",
             "vsub.f32 s10, s10, s7\n",
             "vsub.f32 s11, s11, s8\n",
-            // l = sqrt(d . d); 1 / (l + floor)
+            // l^2 = d . d
             "vmul.f32 s15, s3, s3\n",
             "vmla.f32 s15, s4, s4\n",
             "vmla.f32 s15, s5, s5\n",
-            "vsqrt.f32 s15, s15\n",
-            "vadd.f32 s0, s15, s17\n",
-            "vdiv.f32 s0, s16, s0\n",
+            $length,
             // n = d / l
             "vmul.f32 s3, s3, s0\n",
             "vmul.f32 s4, s4, s0\n",
@@ -116,42 +196,112 @@ macro_rules! spring_body {
     };
 }
 
-/// Saves registers, loads the constants and turns the count in r1 into the end pointer, with
-/// the flags set by `tst r1, #1` (odd count) just before.
+/// A repulsive spring acts only while `l < l0`: otherwise the scalar force becomes 0 (`PL`
+/// keeps it for `l < l0` only, NaN included, as Rust's `<` does). 4 instructions.
+macro_rules! only_compressed {
+    () => {
+        concat!(
+            "vcmp.f32 s15, s12\n",
+            "vmrs APSR_nzcv, fpscr\n",
+            "it pl\n",
+            "vmovpl.f32 s2, s18\n",
+        )
+    };
+}
+
+/// Saves r4-r8 and s16-s19, reads the forces (fifth argument), sets r3, r4, r5 and s18.
 macro_rules! prologue {
     () => {
         concat!(
             ".fpu fpv4-sp-d16\n",
-            "push {{r4-r7, lr}}\n",
-            "ldr r4, [sp, #20]\n",
-            "vpush {{s16-s18}}\n",
+            "push {{r4-r8, lr}}\n",
+            "ldr r4, [sp, #24]\n",
+            "vpush {{s16-s19}}\n",
             "subs r4, r4, r2\n",
             "subs r3, r3, r2\n",
             "movs r5, #12\n",
+            "mov.w r12, #0\n",
+            "vmov s18, r12\n",
+        )
+    };
+}
+
+/// s16 = 1.0, s17 = the length floor, for the exact length; then the count in r1 becomes the
+/// end pointer, with the flags of `tst r1, #1` (odd count).
+macro_rules! exact_constants {
+    () => {
+        concat!(
             "vmov.f32 s16, #1.0\n",
             "movw r12, #{floor_lo}\n",
             "movt r12, #{floor_hi}\n",
             "vmov s17, r12\n",
-            "mov.w r12, #0\n",
-            "vmov s18, r12\n",
             "tst r1, #1\n",
             "add.w r1, r0, r1, lsl #4\n",
         )
     };
 }
 
-/// Restores the registers and returns.
-macro_rules! epilogue {
+/// r8 = the inverse lengths (sixth argument, past the 24 + 16 bytes saved), s16 = 1.5,
+/// s17 = the softening, s19 = 0.5, for the refined length; then the end pointer and flags as
+/// for the exact length.
+macro_rules! refined_constants {
     () => {
-        concat!("vpop {{s16-s18}}\n", "pop {{r4-r7, pc}}\n")
+        concat!(
+            "ldr r8, [sp, #44]\n",
+            "vmov.f32 s16, #1.5\n",
+            "vmov.f32 s19, #0.5\n",
+            "movw r12, #{soft_lo}\n",
+            "movt r12, #{soft_hi}\n",
+            "vmov s17, r12\n",
+            "tst r1, #1\n",
+            "add.w r1, r0, r1, lsl #4\n",
+        )
     };
 }
 
-/// `count` springs from `springs`; positions `x`, velocities `v`, forces `f`, one `Vec3` a node.
+/// The loop over the springs from r0 to r1, unrolled by two (a taken branch costs 2 to 4
+/// cycles on the M4): an odd count starts at the second copy.
+macro_rules! unrolled {
+    ($body:expr) => {
+        concat!(
+            "bne 2f\n",
+            "cmp r0, r1\n",
+            "beq 3f\n",
+            "1:\n",
+            $body,
+            "2:\n",
+            $body,
+            "cmp r0, r1\n",
+            "bne 1b\n",
+            "3:\n",
+            "vpop {{s16-s19}}\n",
+            "pop {{r4-r8, pc}}\n",
+        )
+    };
+}
+
+/// The loop over the springs from r0 to r1, not unrolled.
+macro_rules! rolled {
+    ($body:expr) => {
+        concat!(
+            "cmp r0, r1\n",
+            "beq 3f\n",
+            "1:\n",
+            $body,
+            "cmp r0, r1\n",
+            "bne 1b\n",
+            "3:\n",
+            "vpop {{s16-s19}}\n",
+            "pop {{r4-r8, pc}}\n",
+        )
+    };
+}
+
+/// `count` springs from `springs`, positions `x`, velocities `v`, forces `f` (one `Vec3` a
+/// node.
 ///
 /// # Safety
 /// Every spring's `i` and `j` index all three node arrays, and `f` is not aliased.
-#[allow(unsafe_code)]
 #[unsafe(naked)]
 unsafe extern "C" fn spring_loop(
     springs: *const Spring,
@@ -160,34 +310,22 @@ unsafe extern "C" fn spring_loop(
     v: *const Vec3,
     f: *mut Vec3,
 ) {
-    // SAFETY: AAPCS: the arguments in r0..r3 and on the stack; r4-r7 and s16-s17 are saved and
-    // restored, everything else used is caller-saved. No memory but the caller's arrays.
+    // SAFETY: AAPCS: the arguments in r0..r3 and on the stack; r4-r8 and s16-s19 are saved
+    // and restored, everything else written is caller-saved. No memory but the caller's
+    // arrays.
     core::arch::naked_asm!(
         prologue!(),
-        // An odd count starts at the second copy.
-        "bne 2f",
-        "cmp r0, r1",
-        "beq 3f",
-        "1:",
-        spring_body!(),
-        "2:",
-        spring_body!(),
-        "cmp r0, r1",
-        "bne 1b",
-        "3:",
-        epilogue!(),
+        exact_constants!(),
+        unrolled!(spring_body!(exact_length!())),
         floor_lo = const LENGTH_FLOOR.to_bits() & 0xffff,
         floor_hi = const LENGTH_FLOOR.to_bits() >> 16,
     )
 }
 
-/// As [`spring_loop`] for repulsive springs, which act only while `l < l0`: 4 instructions
-/// more a spring (`VCMP`, `VMRS`, `IT`, a conditional move of 0 into the scalar force; `PL`
-/// keeps it for `l < l0` only, NaN included, as Rust's `<` does), not unrolled.
+/// As [`spring_loop`] for repulsive springs (4 instructions more a spring), not unrolled.
 ///
 /// # Safety
 /// As [`spring_loop`].
-#[allow(unsafe_code)]
 #[unsafe(naked)]
 unsafe extern "C" fn repulsive_loop(
     springs: *const Spring,
@@ -199,20 +337,60 @@ unsafe extern "C" fn repulsive_loop(
     // SAFETY: as `spring_loop`.
     core::arch::naked_asm!(
         prologue!(),
-        "cmp r0, r1",
-        "beq 3f",
-        "1:",
-        spring_body!(
-            "vcmp.f32 s15, s12\n"
-            "vmrs APSR_nzcv, fpscr\n"
-            "it pl\n"
-            "vmovpl.f32 s2, s18\n"
-        ),
-        "cmp r0, r1",
-        "bne 1b",
-        "3:",
-        epilogue!(),
+        exact_constants!(),
+        rolled!(spring_body!(exact_length!(), only_compressed!())),
         floor_lo = const LENGTH_FLOOR.to_bits() & 0xffff,
         floor_hi = const LENGTH_FLOOR.to_bits() >> 16,
     )
 }
+
+/// As [`spring_loop`] with the lengths refined from `inv`, one a spring, kept back.
+///
+/// # Safety
+/// As [`spring_loop`], and `inv` holds `count` elements, not aliased.
+#[unsafe(naked)]
+unsafe extern "C" fn refined_loop(
+    springs: *const Spring,
+    count: usize,
+    x: *const Vec3,
+    v: *const Vec3,
+    f: *mut Vec3,
+    inv: *mut f32,
+) {
+    // SAFETY: as `spring_loop`.
+    core::arch::naked_asm!(
+        prologue!(),
+        refined_constants!(),
+        unrolled!(spring_body!(refined_length!())),
+        soft_lo = const SOFTENING.to_bits() & 0xffff,
+        soft_hi = const SOFTENING.to_bits() >> 16,
+    )
+}
+
+/// As [`refined_loop`] for repulsive springs, not unrolled.
+///
+/// # Safety
+/// As [`refined_loop`].
+#[unsafe(naked)]
+unsafe extern "C" fn refined_repulsive_loop(
+    springs: *const Spring,
+    count: usize,
+    x: *const Vec3,
+    v: *const Vec3,
+    f: *mut Vec3,
+    inv: *mut f32,
+) {
+    // SAFETY: as `spring_loop`.
+    core::arch::naked_asm!(
+        prologue!(),
+        refined_constants!(),
+        rolled!(spring_body!(refined_length!(), only_compressed!())),
+        soft_lo = const SOFTENING.to_bits() & 0xffff,
+        soft_hi = const SOFTENING.to_bits() >> 16,
+    )
+}
+
+const _: () = assert!(
+    NEWTON_STEPS == 3,
+    "refined_length! spells out three Newton steps"
+);

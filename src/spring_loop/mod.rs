@@ -32,3 +32,27 @@ pub(crate) fn accumulate(mesh: &Mesh<'_>, x: &[Vec3], v: &[Vec3], force: &mut [V
         portable::accumulate::<true>(repulsive, x, v, force);
     }
 }
+
+/// [`accumulate`] with each spring's length from its kept inverse length (1/m) in `inv`, one
+/// a spring in the mesh's order, refined and kept ([`lengths`](crate::lengths)).
+#[inline]
+pub(crate) fn accumulate_refined(
+    mesh: &Mesh<'_>,
+    x: &[Vec3],
+    v: &[Vec3],
+    force: &mut [Vec3],
+    inv: &mut [f32],
+) {
+    #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+    if !arm::accumulate_refined(mesh, x, v, force, inv) {
+        // As in `accumulate`: refused before it gets here.
+        force.fill(Vec3::new(f32::NAN, f32::NAN, f32::NAN));
+    }
+    #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
+    {
+        let (ordinary, repulsive) = mesh.spring_runs();
+        let (inv_o, inv_r) = inv.split_at_mut(ordinary.len().min(inv.len()));
+        portable::accumulate_refined::<false>(ordinary, x, v, force, inv_o);
+        portable::accumulate_refined::<true>(repulsive, x, v, force, inv_r);
+    }
+}

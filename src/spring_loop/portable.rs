@@ -28,3 +28,29 @@ pub(crate) fn accumulate<const REPULSIVE: bool>(
         }
     }
 }
+
+/// [`accumulate`] with each spring's length from its kept inverse length in `inv`, refined
+/// and kept ([`lengths`](crate::lengths)).
+#[inline(always)]
+pub(crate) fn accumulate_refined<const REPULSIVE: bool>(
+    springs: &[Spring],
+    x: &[Vec3],
+    v: &[Vec3],
+    force: &mut [Vec3],
+    inv: &mut [f32],
+) {
+    for (s, r) in springs.iter().zip(inv) {
+        let (i, j) = (s.i as usize, s.j as usize);
+        let (Some(xi), Some(xj), Some(vi), Some(vj)) = (x.get(i), x.get(j), v.get(i), v.get(j))
+        else {
+            continue;
+        };
+        let f = s.force_refined::<REPULSIVE>(*xj - *xi, *vj - *vi, r);
+        if let Some(fi) = force.get_mut(i) {
+            *fi += f;
+        }
+        if let Some(fj) = force.get_mut(j) {
+            *fj -= f;
+        }
+    }
+}

@@ -1,0 +1,104 @@
+//! [`Refined`]: an explicit integrator whose spring loop finds lengths without a square root
+//! or a division ([`lengths`](crate::lengths)).
+
+use super::{Integrator, StepReport};
+use crate::error::Error;
+use crate::lengths::{InverseLengths, SpringLengths};
+use crate::load::Load;
+use crate::mesh::Mesh;
+use crate::state::State;
+
+/// The body of an explicit step, with the springs' lengths found as `lengths` says.
+pub(crate) trait Advance<const N: usize> {
+    fn advance(
+        &mut self,
+        mesh: &Mesh<'_>,
+        loads: &dyn Load,
+        state: &mut State<N>,
+        dt: f32,
+        lengths: SpringLengths<'_>,
+    ) -> Result<StepReport, Error>;
+}
+
+/// The explicit integrators (explicit and semi-implicit Euler, Stormer and position Verlet):
+/// one force evaluation a step, whose spring lengths can come from kept inverse lengths.
+pub trait Explicit<const N: usize>: Integrator<N> {
+    /// A step as [`Integrator::step`], each spring's length refined from `lengths` by fixed
+    /// Newton steps instead of a square root and a division. Refused with
+    /// `CapacityExceeded(Springs)`, nothing changed, when the mesh has more than `S` springs.
+    fn step_refined<const S: usize>(
+        &mut self,
+        mesh: &Mesh<'_>,
+        loads: &dyn Load,
+        state: &mut State<N>,
+        lengths: &mut InverseLengths<S>,
+        dt: f32,
+    ) -> Result<StepReport, Error>;
+}
+
+impl<const N: usize, I: Advance<N> + Integrator<N>> Explicit<N> for I {
+    fn step_refined<const S: usize>(
+        &mut self,
+        mesh: &Mesh<'_>,
+        loads: &dyn Load,
+        state: &mut State<N>,
+        lengths: &mut InverseLengths<S>,
+        dt: f32,
+    ) -> Result<StepReport, Error> {
+        let report = self.advance(mesh, loads, state, dt, lengths.for_step(mesh, state)?);
+        if report.is_ok() {
+            lengths.kept(mesh, state);
+        }
+        report
+    }
+}
+
+/// An explicit integrator `I` stepping with the kept inverse lengths of up to `S` springs:
+/// the spring loop without `VSQRT` and `VDIV`, 4 bytes of RAM a spring. The forces differ
+/// from the exact mode's by f32 rounding (see [`lengths`](crate::lengths)); the golden
+/// hashes have rows of their own for it.
+///
+/// ```
+/// use springmesh::integrate::Refined;
+/// use springmesh::PositionVerlet;
+/// // In firmware, a `static`: all zero bits but the integrator's own.
+/// static mut VERLET: Refined<PositionVerlet, 4674> = Refined::new(PositionVerlet);
+/// ```
+#[derive(Clone)]
+pub struct Refined<I, const S: usize> {
+    /// The integrator.
+    pub integrator: I,
+    /// The kept inverse lengths (1/m).
+    pub lengths: InverseLengths<S>,
+}
+
+impl<I, const S: usize> Refined<I, S> {
+    /// `integrator`, with no lengths kept yet. `const`, so it can live in a `static`.
+    pub const fn new(integrator: I) -> Self {
+        Refined {
+            integrator,
+            lengths: InverseLengths::new(),
+        }
+    }
+}
+
+impl<const N: usize, const S: usize, I: Explicit<N>> Integrator<N> for Refined<I, S> {
+    fn step(
+        &mut self,
+        mesh: &Mesh<'_>,
+        loads: &dyn Load,
+        state: &mut State<N>,
+        dt: f32,
+    ) -> Result<StepReport, Error> {
+        self.integrator
+            .step_refined(mesh, loads, state, &mut self.lengths, dt)
+    }
+
+    fn safe_step(&self, mesh: &Mesh<'_>, state: &mut State<N>) -> Option<f32> {
+        self.integrator.safe_step(mesh, state)
+    }
+}
+
+crate::summary::summary!("Refined", impl[I, const S: usize] Refined<I, S>, |r| {
+    lengths: &r.lengths,
+});
