@@ -6,12 +6,13 @@
 //! exact spring loop's roughly 113 cycles a spring. Newton's step for `r = 1 / sqrt(a)`,
 //! `r' = r (3/2 - a r^2 / 2)`, is four 1-cycle FPU instructions, and from last step's value
 //! it starts close: a spring whose length changed by the fraction `e` in a step starts at
-//! relative error `e`, and each Newton step takes it to `1.5 e^2 + 0.5 e^3`. With
-//! [`NEWTON_STEPS`] = 3, a change of 5% in one step (a node 0.5 mm off its neighbour's motion
-//! on a 1 cm lattice at 1 ms) ends below f32's own rounding (`1.5^7 0.05^8 = 7e-10`), so the
-//! forces are the exact mode's to f32 precision: `host-tests/tests/refined.rs` bounds the
-//! difference at 1e-5 of the largest force over the liver lattices, a probe pushing at
-//! 0.5 m/s.
+//! relative error `e`, and each Newton step takes it to `1.5 e^2 + 0.5 e^3`: with
+//! [`NEWTON_STEPS`] = 2, `3.4 e^4`, which is f32's own rounding (6e-8) for a change of 1.2% in
+//! a step and 2e-5 for 5%. `host-tests/tests/refined.rs` runs the liver lattices at 1 kHz with
+//! a probe pushing in and out at 0.5 m/s and bounds the difference from the exact mode's
+//! forces at 1e-5 of the largest force (it finds under 5e-6); it prints the largest change of
+//! a spring's length in one step it met. A third step would cost 4 cycles a spring and
+//! reach f32's rounding up to a 6% change a step.
 //!
 //! The same work every step: the Newton steps are fixed. The inverse lengths are set exactly
 //! (square root and division) only on a step that finds them stale: the first, and the first
@@ -24,7 +25,7 @@ use crate::mesh::Mesh;
 use crate::state::State;
 
 /// Newton steps a spring, every step.
-pub const NEWTON_STEPS: usize = 3;
+pub const NEWTON_STEPS: usize = 2;
 
 /// Added to `l^2` (m^2) before the Newton steps: `r` tends to `1 / sqrt(l^2 + 1e-24)`, which is
 /// `1 / l` to f32 precision for any length above 4 nm and stays finite (1e12 1/m) for a

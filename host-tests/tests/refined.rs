@@ -80,6 +80,8 @@ struct Comparison {
     refined_vs_f64: f64,
     /// The largest spring strain reached.
     strain: f64,
+    /// The largest change of a spring's length in one step, as a fraction of the length.
+    change: f64,
 }
 
 /// Runs `integrator` refined on a liver lattice at step `dt` (s) while a probe pushes into
@@ -104,6 +106,15 @@ where
     let mut probe: springmesh::Probe<16> = m.new_probe(settings).unwrap();
     let radius = 0.004;
     let mut out = Comparison::default();
+    let lengths = |m: &Model<112, 700, 324>| -> Vec<f32> {
+        let x = m.positions();
+        m.mesh()
+            .springs()
+            .iter()
+            .map(|s| (x[s.j() as usize] - x[s.i() as usize]).length())
+            .collect()
+    };
+    let mut last = lengths(&m);
     // In at 0.5 m/s to 8 mm deep and out again, five times: 0.32 s.
     let steps = (0.32 / dt) as usize;
     for n in 0..steps {
@@ -144,13 +155,13 @@ where
         for (a, b) in fr.iter().zip(fe) {
             out.difference = out.difference.max((*a - *b).length() as f64);
         }
-        let x = m.positions();
-        for s in m.mesh().springs() {
-            let l = (x[s.j() as usize] - x[s.i() as usize]).length();
-            out.strain = out
-                .strain
-                .max(((l - s.rest_length()) / s.rest_length()).abs() as f64);
+        let now = lengths(&m);
+        for ((s, l), l0) in m.mesh().springs().iter().zip(&now).zip(&last) {
+            let rest = s.rest_length();
+            out.strain = out.strain.max(((l - rest) / rest).abs() as f64);
+            out.change = out.change.max(((l - l0) / l0).abs() as f64);
         }
+        last = now;
     }
     out
 }
@@ -169,13 +180,14 @@ fn refined_forces_are_the_exact_ones_within_1e_5_under_a_fast_probe() {
             println!(
                 "refined {name}-split {integrator}: largest force difference {:.2e} N, {:.2e} of \
                  the largest force {:.3} N; against f64, per step, exact {:.2e}, refined {:.2e}; \
-                 strain up to {:.0}%",
+                 strain up to {:.0}%, length change in a step up to {:.2e}",
                 c.difference,
                 c.difference / c.force,
                 c.force,
                 c.exact_vs_f64,
                 c.refined_vs_f64,
-                100.0 * c.strain
+                100.0 * c.strain,
+                c.change
             );
             assert!(
                 c.difference <= 1.0e-5 * c.force,

@@ -254,6 +254,36 @@ macro_rules! node_loop_entry {
     };
 }
 
+/// The kick `v += f (w a)`: s4 = w a, then `VMUL` and `VADD` per component (a `VMLA` would
+/// be one instruction less and one cycle more on the M4), s15 the product.
+macro_rules! kick {
+    () => {
+        concat!(
+            "vmul.f32 s4, s14, s0\n",
+            "vmul.f32 s15, s11, s4\n",
+            "vadd.f32 s8, s8, s15\n",
+            "vmul.f32 s15, s12, s4\n",
+            "vadd.f32 s9, s9, s15\n",
+            "vmul.f32 s15, s13, s4\n",
+            "vadd.f32 s10, s10, s15\n",
+        )
+    };
+}
+
+/// The drift `x += v b`, as the kick.
+macro_rules! drift {
+    () => {
+        concat!(
+            "vmul.f32 s15, s8, s1\n",
+            "vadd.f32 s5, s5, s15\n",
+            "vmul.f32 s15, s9, s1\n",
+            "vadd.f32 s6, s6, s15\n",
+            "vmul.f32 s15, s10, s1\n",
+            "vadd.f32 s7, s7, s15\n",
+        )
+    };
+}
+
 /// Stores the node, adds its squares and loops; returns the sum in s0.
 macro_rules! node_loop_exit {
     () => {
@@ -270,7 +300,7 @@ macro_rules! node_loop_exit {
     };
 }
 
-/// `v += f (w a)`, then `x += v b`, for `n` nodes; returns the sum of squares. 21
+/// `v += f (w a)`, then `x += v b`, for `n` nodes; returns the sum of squares. 27
 /// instructions a node.
 ///
 /// # Safety
@@ -287,21 +317,11 @@ unsafe extern "C" fn kick_drift_loop(
 ) -> f32 {
     // SAFETY: AAPCS-VFP: pointers in r0-r3, `n` on the stack, `a` and `b` in s0, s1, the
     // result in s0; r4 is saved, everything else written is caller-saved.
-    core::arch::naked_asm!(
-        node_loop_entry!(),
-        "vmul.f32 s4, s14, s0",
-        "vmla.f32 s8, s11, s4",
-        "vmla.f32 s9, s12, s4",
-        "vmla.f32 s10, s13, s4",
-        "vmla.f32 s5, s8, s1",
-        "vmla.f32 s6, s9, s1",
-        "vmla.f32 s7, s10, s1",
-        node_loop_exit!(),
-    )
+    core::arch::naked_asm!(node_loop_entry!(), kick!(), drift!(), node_loop_exit!(),)
 }
 
 /// `x += v b` with the old velocity, then `v += f (w a)`, for `n` nodes; returns the sum of
-/// squares. 21 instructions a node.
+/// squares. 27 instructions a node.
 ///
 /// # Safety
 /// As [`kick_drift_loop`].
@@ -316,17 +336,7 @@ unsafe extern "C" fn drift_kick_loop(
     b: f32,
 ) -> f32 {
     // SAFETY: as `kick_drift_loop`.
-    core::arch::naked_asm!(
-        node_loop_entry!(),
-        "vmla.f32 s5, s8, s1",
-        "vmla.f32 s6, s9, s1",
-        "vmla.f32 s7, s10, s1",
-        "vmul.f32 s4, s14, s0",
-        "vmla.f32 s8, s11, s4",
-        "vmla.f32 s9, s12, s4",
-        "vmla.f32 s10, s13, s4",
-        node_loop_exit!(),
-    )
+    core::arch::naked_asm!(node_loop_entry!(), drift!(), kick!(), node_loop_exit!(),)
 }
 
 /// `x += v h` and `f = g m` for `n` nodes: 13 instructions a node.

@@ -4,7 +4,7 @@
 //! Like the [spring loop](crate::spring_loop), two implementations of the same arithmetic, bit
 //! for bit: `portable` Rust, and on hard-float ARM `arm`, Thumb-2 assembly whose loads and
 //! stores move a `Vec3` in one `VLDM`/`VSTM` (LLVM issues three `VLDR`s): 7 instructions a
-//! node for the weights, 21 for a kick and drift with the divergence sum, instead of about 42
+//! node for the weights, 27 for a kick and drift with the divergence sum, instead of about 42
 //! together.
 
 #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]

@@ -14,10 +14,13 @@
 //! node addresses, 2 adds for the velocities, 4 `VLDM` of positions and velocities, 6
 //! subtractions, 3 for the squared length, `VSQRT`, the length floor's add, `VDIV`, 3 for the
 //! unit vector, 3 for the damper's `w . n`, 3 for the scalar force, 3 for the force vector, and
-//! 2 x 6 to add it into both nodes (`VLDM`, 3 adds, `VSTM` and the address). A refined spring
-//! trades `VSQRT`, the add and `VDIV` (3 instructions, 29 cycles) for 18 one-cycle ones: the
-//! kept inverse length's load and store, the softening, the half, 3 Newton steps of 4, the
-//! magnitude and `l = l^2 r`.
+//! 2 x 6 to add it into both nodes (`VLDM`, 3 adds, `VSTM` and the address).
+//!
+//! The refined loops are written for cycles rather than instructions: `VSQRT`, the add and
+//! `VDIV` (3 instructions, 29 cycles) become 14 one-cycle ones (the kept inverse length's load
+//! and store, the softening, the half, 2 Newton steps of 4, the magnitude and `l = l^2 r`),
+//! and each `VMLA` (3 cycles) a `VMUL` and a `VADD` (2): 64 instructions a spring, about 95
+//! cycles against the exact loop's 48 and 114 (`examples/mps2-an386/cycles.py` adds them up).
 
 #![allow(unsafe_code)]
 
@@ -93,6 +96,36 @@ pub(crate) fn accumulate_refined(
     true
 }
 
+/// `$d += $n * $m` in one `VMLA.F32`: one instruction, 3 cycles on the M4.
+macro_rules! vmla {
+    ($d:literal, $n:literal, $m:literal, $t:literal) => {
+        concat!("vmla.f32 ", $d, ", ", $n, ", ", $m, "\n")
+    };
+}
+
+/// `$d += $n * $m` as `VMUL.F32` into `$t` and `VADD.F32`: the same roundings, one instruction
+/// more and one cycle less on the M4.
+macro_rules! vmul_vadd {
+    ($d:literal, $n:literal, $m:literal, $t:literal) => {
+        concat!(
+            "vmul.f32 ",
+            $t,
+            ", ",
+            $n,
+            ", ",
+            $m,
+            "\n",
+            "vadd.f32 ",
+            $d,
+            ", ",
+            $d,
+            ", ",
+            $t,
+            "\n",
+        )
+    };
+}
+
 /// The exact length: s15 = l, s0 = 1 / (l + floor), with s16 = 1.0 and s17 = the floor.
 macro_rules! exact_length {
     () => {
@@ -126,7 +159,6 @@ macro_rules! refined_length {
             "vmul.f32 s1, s19, s1\n",
             newton!(),
             newton!(),
-            newton!(),
             "vabs.f32 s0, s0\n",
             "vstmia r8!, {{s0}}\n",
             "vmul.f32 s15, s15, s0\n",
@@ -135,11 +167,12 @@ macro_rules! refined_length {
 }
 
 /// One spring. Registers: r0 the next spring, r2 the positions, r3 velocities minus positions
-/// (bytes), r4 forces minus positions, r5 = 12 (bytes a `Vec3`), s18 = 0. `$length` takes
-/// the squared length in s15 to the length in s15 and the inverse length in s0; `$active`
-/// goes between the scalar force (s2) and its use.
+/// (bytes), r4 forces minus positions, r5 = 12 (bytes a `Vec3`), s18 = 0. `$madd` spells
+/// `d += n m` ([`vmla`] for the fewest instructions, [`vmul_vadd`] for the fewest cycles);
+/// `$length` takes the squared length in s15 to the length in s15 and the inverse length in
+/// s0; `$active` goes between the scalar force (s2) and its use.
 macro_rules! spring_body {
-    ($length:expr $(, $active:expr)*) => {
+    ($madd:ident, $length:expr $(, $active:expr)*) => {
         concat!(
             "ldrh r6, [r0], #2\n",
             "ldrh r7, [r0], #2\n",
@@ -161,8 +194,8 @@ macro_rules! spring_body {
             "vsub.f32 s11, s11, s8\n",
             // l^2 = d . d
             "vmul.f32 s15, s3, s3\n",
-            "vmla.f32 s15, s4, s4\n",
-            "vmla.f32 s15, s5, s5\n",
+            $madd!("s15", "s4", "s4", "s0"),
+            $madd!("s15", "s5", "s5", "s0"),
             $length,
             // n = d / l
             "vmul.f32 s3, s3, s0\n",
@@ -170,11 +203,11 @@ macro_rules! spring_body {
             "vmul.f32 s5, s5, s0\n",
             // f = k (l - l0) + c (w . n)
             "vmul.f32 s1, s9, s3\n",
-            "vmla.f32 s1, s10, s4\n",
-            "vmla.f32 s1, s11, s5\n",
+            $madd!("s1", "s10", "s4", "s2"),
+            $madd!("s1", "s11", "s5", "s2"),
             "vsub.f32 s2, s15, s12\n",
             "vmul.f32 s2, s13, s2\n",
-            "vmla.f32 s2, s14, s1\n",
+            $madd!("s2", "s14", "s1", "s0"),
             $($active,)*
             // F = f n: added into node i, subtracted from node j
             "vmul.f32 s3, s3, s2\n",
@@ -316,7 +349,7 @@ unsafe extern "C" fn spring_loop(
     core::arch::naked_asm!(
         prologue!(),
         exact_constants!(),
-        unrolled!(spring_body!(exact_length!())),
+        unrolled!(spring_body!(vmla, exact_length!())),
         floor_lo = const LENGTH_FLOOR.to_bits() & 0xffff,
         floor_hi = const LENGTH_FLOOR.to_bits() >> 16,
     )
@@ -338,7 +371,7 @@ unsafe extern "C" fn repulsive_loop(
     core::arch::naked_asm!(
         prologue!(),
         exact_constants!(),
-        rolled!(spring_body!(exact_length!(), only_compressed!())),
+        rolled!(spring_body!(vmla, exact_length!(), only_compressed!())),
         floor_lo = const LENGTH_FLOOR.to_bits() & 0xffff,
         floor_hi = const LENGTH_FLOOR.to_bits() >> 16,
     )
@@ -361,7 +394,7 @@ unsafe extern "C" fn refined_loop(
     core::arch::naked_asm!(
         prologue!(),
         refined_constants!(),
-        unrolled!(spring_body!(refined_length!())),
+        unrolled!(spring_body!(vmul_vadd, refined_length!())),
         soft_lo = const SOFTENING.to_bits() & 0xffff,
         soft_hi = const SOFTENING.to_bits() >> 16,
     )
@@ -384,13 +417,13 @@ unsafe extern "C" fn refined_repulsive_loop(
     core::arch::naked_asm!(
         prologue!(),
         refined_constants!(),
-        rolled!(spring_body!(refined_length!(), only_compressed!())),
+        rolled!(spring_body!(vmul_vadd, refined_length!(), only_compressed!())),
         soft_lo = const SOFTENING.to_bits() & 0xffff,
         soft_hi = const SOFTENING.to_bits() >> 16,
     )
 }
 
 const _: () = assert!(
-    NEWTON_STEPS == 3,
-    "refined_length! spells out three Newton steps"
+    NEWTON_STEPS == 2,
+    "refined_length! spells out two Newton steps"
 );
