@@ -248,6 +248,8 @@ impl<const N: usize> State<N> {
         });
     }
 
+    /// Inlined, so that each integrator links only the spring loops of the lengths it uses.
+    #[inline(always)]
     fn add_spring_forces(&mut self, mesh: &Mesh<'_>, lengths: SpringLengths<'_>) {
         let n = self.node_count();
         let (x, v, f) = (&self.pos[..n], &self.vel[..n], &mut self.force[..n]);
@@ -269,6 +271,7 @@ impl<const N: usize> State<N> {
     }
 
     /// [`compute_forces`](Self::compute_forces), the springs' lengths found as `lengths` says.
+    #[inline(always)]
     pub(crate) fn compute_forces_with(
         &mut self,
         mesh: &Mesh<'_>,
@@ -282,6 +285,7 @@ impl<const N: usize> State<N> {
     /// Drifts every node by `x += v h` (`h` in s), then evaluates the forces at the new
     /// positions, as [`compute_forces`](Self::compute_forces): the first half of position
     /// Verlet, with the drift and the weights in one pass.
+    #[inline(always)]
     pub(crate) fn drift_then_forces(
         &mut self,
         mesh: &Mesh<'_>,
@@ -304,15 +308,16 @@ impl<const N: usize> State<N> {
 
     /// The kick `v += f (w a)` and the drift `x += v b` (`a`, `b` in s) of every node, kick
     /// first or drift first (with the old velocities), with the forces of the last evaluation;
-    /// returns the divergence sum for [`finish`](Self::finish).
-    pub(crate) fn update_nodes<const KICK_FIRST: bool>(
+    /// returns the divergence sum for [`finish`](Self::finish). `FEWEST_CYCLES` picks the loop
+    /// written for cycles over the one written for instructions (the same results).
+    pub(crate) fn update_nodes<const KICK_FIRST: bool, const FEWEST_CYCLES: bool>(
         &mut self,
         mesh: &Mesh<'_>,
         a: f32,
         b: f32,
     ) -> f32 {
         let n = self.node_count();
-        crate::node_loop::update::<KICK_FIRST>(
+        crate::node_loop::update::<KICK_FIRST, FEWEST_CYCLES>(
             &mut self.pos[..n],
             &mut self.vel[..n],
             &self.force[..n],

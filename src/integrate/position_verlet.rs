@@ -42,6 +42,7 @@ use crate::state::State;
 pub struct PositionVerlet;
 
 impl<const N: usize> Advance<N> for PositionVerlet {
+    #[inline(always)]
     fn advance(
         &mut self,
         mesh: &Mesh<'_>,
@@ -51,9 +52,14 @@ impl<const N: usize> Advance<N> for PositionVerlet {
         lengths: SpringLengths<'_>,
     ) -> Result<StepReport, Error> {
         begin(mesh, loads, s, dt)?;
+        let refined = matches!(lengths, SpringLengths::Refined { .. });
         let half = 0.5 * dt;
         s.drift_then_forces(mesh, loads, half, lengths);
-        let sum = s.update_nodes::<true>(mesh, dt, half);
+        let sum = if refined {
+            s.update_nodes::<true, true>(mesh, dt, half)
+        } else {
+            s.update_nodes::<true, false>(mesh, dt, half)
+        };
         s.finish(sum)?;
         Ok(StepReport::default())
     }

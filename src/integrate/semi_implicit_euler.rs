@@ -37,6 +37,7 @@ use crate::state::State;
 pub struct SemiImplicitEuler;
 
 impl<const N: usize> Advance<N> for SemiImplicitEuler {
+    #[inline(always)]
     fn advance(
         &mut self,
         mesh: &Mesh<'_>,
@@ -46,8 +47,13 @@ impl<const N: usize> Advance<N> for SemiImplicitEuler {
         lengths: SpringLengths<'_>,
     ) -> Result<StepReport, Error> {
         begin(mesh, loads, s, dt)?;
+        let refined = matches!(lengths, SpringLengths::Refined { .. });
         s.compute_forces_with(mesh, loads, lengths);
-        let sum = s.update_nodes::<true>(mesh, dt, dt);
+        let sum = if refined {
+            s.update_nodes::<true, true>(mesh, dt, dt)
+        } else {
+            s.update_nodes::<true, false>(mesh, dt, dt)
+        };
         s.finish(sum)?;
         Ok(StepReport::default())
     }

@@ -91,6 +91,7 @@ impl<const N: usize> StormerVerlet<N> {
 }
 
 impl<const N: usize> Advance<N> for StormerVerlet<N> {
+    #[inline(always)]
     fn advance(
         &mut self,
         mesh: &Mesh<'_>,
@@ -107,16 +108,13 @@ impl<const N: usize> Advance<N> for StormerVerlet<N> {
         }
         m.compute_forces_with(mesh, loads, lengths);
         if !fresh {
-            // The first step: the displacement of a step back, `v dt - a dt^2 / 2`.
-            let back = -0.5 * (dt * dt);
-            for (((d, v), f), w) in self.disp[..n]
-                .iter_mut()
-                .zip(&m.vel[..n])
-                .zip(&m.force[..n])
-                .zip(mesh.inverse_masses())
-            {
-                *d = (*v * dt).mul_add(*f * *w, back);
-            }
+            crate::node_loop::step_back(
+                &mut self.disp[..n],
+                &m.vel[..n],
+                &m.force[..n],
+                mesh.inverse_masses(),
+                dt,
+            );
         }
         let sum = crate::node_loop::stormer(
             &mut m.pos[..n],

@@ -17,7 +17,7 @@ pub(super) fn weights(f: &mut [Vec3], m: &[f32], g: Vec3) {
     unsafe { weights_loop(f.as_mut_ptr(), m.as_ptr(), f.len(), g.x, g.y, g.z) }
 }
 
-pub(super) fn update<const KICK_FIRST: bool>(
+pub(super) fn update<const KICK_FIRST: bool, const FEWEST_CYCLES: bool>(
     x: &mut [Vec3],
     v: &mut [Vec3],
     f: &[Vec3],
@@ -25,10 +25,10 @@ pub(super) fn update<const KICK_FIRST: bool>(
     a: f32,
     b: f32,
 ) -> f32 {
-    let update = if KICK_FIRST {
-        kick_drift_loop
-    } else {
-        drift_kick_loop
+    let update = match (KICK_FIRST, FEWEST_CYCLES) {
+        (true, false) => kick_drift_loop,
+        (true, true) => kick_drift_cycles_loop,
+        (false, _) => drift_kick_loop,
     };
     // SAFETY: see above.
     unsafe {
@@ -95,6 +95,64 @@ pub(super) fn stormer(
             0.5 * dt,
         )
     }
+}
+
+pub(super) fn step_back(d: &mut [Vec3], v: &[Vec3], f: &[Vec3], w: &[f32], dt: f32) {
+    // SAFETY: see above.
+    unsafe {
+        step_back_loop(
+            d.as_mut_ptr(),
+            v.as_ptr(),
+            f.as_ptr(),
+            w.as_ptr(),
+            d.len(),
+            dt,
+            -0.5 * (dt * dt),
+        )
+    }
+}
+
+/// `d = (v dt) + (f w) back` for `n` nodes: Stormer Verlet's first displacement. 14
+/// instructions a node.
+///
+/// # Safety
+/// `d`, `v`, `f`, `w` point to `n` elements each, `d` not aliased.
+#[unsafe(naked)]
+unsafe extern "C" fn step_back_loop(
+    d: *mut Vec3,
+    v: *const Vec3,
+    f: *const Vec3,
+    w: *const f32,
+    n: usize,
+    dt: f32,
+    back: f32,
+) {
+    // SAFETY: AAPCS-VFP: pointers in r0-r3, `n` on the stack, `dt` and `back` in s0, s1; r4
+    // is saved, everything else written is caller-saved.
+    core::arch::naked_asm!(
+        ".fpu fpv4-sp-d16",
+        "push {{r4, lr}}",
+        "ldr r4, [sp, #8]",
+        "cbz r4, 2f",
+        "1:",
+        "vldmia r3!, {{s2}}",
+        "vldmia r1!, {{s3-s5}}",
+        "vldmia r2!, {{s6-s8}}",
+        "vmul.f32 s3, s3, s0",
+        "vmul.f32 s4, s4, s0",
+        "vmul.f32 s5, s5, s0",
+        "vmul.f32 s6, s6, s2",
+        "vmul.f32 s7, s7, s2",
+        "vmul.f32 s8, s8, s2",
+        "vmla.f32 s3, s6, s1",
+        "vmla.f32 s4, s7, s1",
+        "vmla.f32 s5, s8, s1",
+        "vstmia r0!, {{s3-s5}}",
+        "subs r4, r4, #1",
+        "bne 1b",
+        "2:",
+        "pop {{r4, pc}}",
+    )
 }
 
 /// `out[i] = d[i] s` for `n` nodes: 7 instructions a node.
@@ -284,13 +342,33 @@ macro_rules! drift {
     };
 }
 
-/// Stores the node, adds its squares and loops; returns the sum in s0.
-macro_rules! node_loop_exit {
+/// The squares as `VMUL` into s4 (free after the kick) and `VADD`: one cycle fewer each.
+macro_rules! squares_in_cycles {
     () => {
+        concat!(
+            "vmul.f32 s4, s5, s5\n",
+            "vadd.f32 s2, s2, s4\n",
+            "vmul.f32 s4, s6, s6\n",
+            "vadd.f32 s2, s2, s4\n",
+            "vmul.f32 s4, s7, s7\n",
+            "vadd.f32 s2, s2, s4\n",
+            "vmul.f32 s4, s8, s8\n",
+            "vadd.f32 s3, s3, s4\n",
+            "vmul.f32 s4, s9, s9\n",
+            "vadd.f32 s3, s3, s4\n",
+            "vmul.f32 s4, s10, s10\n",
+            "vadd.f32 s3, s3, s4\n",
+        )
+    };
+}
+
+/// Stores the node, adds its squares (`$squares`) and loops; returns the sum in s0.
+macro_rules! node_loop_exit {
+    ($squares:expr) => {
         concat!(
             "vstmia r1!, {{s8-s10}}\n",
             "vstmia r0!, {{s5-s7}}\n",
-            squares!(),
+            $squares,
             "subs r4, r4, #1\n",
             "bne 1b\n",
             "2:\n",
@@ -317,7 +395,36 @@ unsafe extern "C" fn kick_drift_loop(
 ) -> f32 {
     // SAFETY: AAPCS-VFP: pointers in r0-r3, `n` on the stack, `a` and `b` in s0, s1, the
     // result in s0; r4 is saved, everything else written is caller-saved.
-    core::arch::naked_asm!(node_loop_entry!(), kick!(), drift!(), node_loop_exit!(),)
+    core::arch::naked_asm!(
+        node_loop_entry!(),
+        kick!(),
+        drift!(),
+        node_loop_exit!(squares!()),
+    )
+}
+
+/// [`kick_drift_loop`] with the squares written for cycles: 33 instructions a node, 6 cycles
+/// fewer.
+///
+/// # Safety
+/// As [`kick_drift_loop`].
+#[unsafe(naked)]
+unsafe extern "C" fn kick_drift_cycles_loop(
+    x: *mut Vec3,
+    v: *mut Vec3,
+    f: *const Vec3,
+    w: *const f32,
+    n: usize,
+    a: f32,
+    b: f32,
+) -> f32 {
+    // SAFETY: as `kick_drift_loop`.
+    core::arch::naked_asm!(
+        node_loop_entry!(),
+        kick!(),
+        drift!(),
+        node_loop_exit!(squares_in_cycles!()),
+    )
 }
 
 /// `x += v b` with the old velocity, then `v += f (w a)`, for `n` nodes; returns the sum of
@@ -336,7 +443,12 @@ unsafe extern "C" fn drift_kick_loop(
     b: f32,
 ) -> f32 {
     // SAFETY: as `kick_drift_loop`.
-    core::arch::naked_asm!(node_loop_entry!(), drift!(), kick!(), node_loop_exit!(),)
+    core::arch::naked_asm!(
+        node_loop_entry!(),
+        drift!(),
+        kick!(),
+        node_loop_exit!(squares!()),
+    )
 }
 
 /// `x += v h` and `f = g m` for `n` nodes: 13 instructions a node.

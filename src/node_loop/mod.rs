@@ -31,8 +31,10 @@ pub(crate) fn weights(f: &mut [Vec3], m: &[f32], g: Vec3) {
 /// `KICK_FIRST`), or the drift with the old velocity and then the kick: positions `x` (m),
 /// velocities `v` (m/s), forces `f` (N), inverse masses `w` (1/kg), `a` and `b` (s). Returns
 /// the sum of `|x|^2 + |v|^2` (m^2 + m^2/s^2) of the new values, for the divergence check.
+/// `FEWEST_CYCLES` (the refined steps) takes, on the chip, the loop that squares with `VMUL`
+/// and `VADD` (6 instructions more a node, 6 cycles fewer) instead of `VMLA`.
 #[inline]
-pub(crate) fn update<const KICK_FIRST: bool>(
+pub(crate) fn update<const KICK_FIRST: bool, const FEWEST_CYCLES: bool>(
     x: &mut [Vec3],
     v: &mut [Vec3],
     f: &[Vec3],
@@ -41,7 +43,7 @@ pub(crate) fn update<const KICK_FIRST: bool>(
     b: f32,
 ) -> f32 {
     let n = x.len().min(v.len()).min(f.len()).min(w.len());
-    imp::update::<KICK_FIRST>(&mut x[..n], &mut v[..n], &f[..n], &w[..n], a, b)
+    imp::update::<KICK_FIRST, FEWEST_CYCLES>(&mut x[..n], &mut v[..n], &f[..n], &w[..n], a, b)
 }
 
 /// The drift `x += v h` (m, m/s, s) and the weights `f = g m`, in one pass.
@@ -79,4 +81,12 @@ pub(crate) fn stormer(
 ) -> f32 {
     let n = x.len().min(v.len()).min(f.len()).min(w.len()).min(d.len());
     imp::stormer(&mut x[..n], &mut v[..n], &f[..n], &w[..n], &mut d[..n], dt)
+}
+
+/// Stormer Verlet's first displacement, a step back from rest history: `d = v dt - a dt^2 / 2`
+/// with `a = f w`, as `(v dt) + a (-dt^2 / 2)`.
+#[inline]
+pub(crate) fn step_back(d: &mut [Vec3], v: &[Vec3], f: &[Vec3], w: &[f32], dt: f32) {
+    let n = d.len().min(v.len()).min(f.len()).min(w.len());
+    imp::step_back(&mut d[..n], &v[..n], &f[..n], &w[..n], dt)
 }

@@ -12,7 +12,7 @@ fn squares(x: Vec3, v: Vec3) -> f32 {
     x.length_squared() + v.length_squared()
 }
 
-pub(super) fn update<const KICK_FIRST: bool>(
+pub(super) fn update<const KICK_FIRST: bool, const FEWEST_CYCLES: bool>(
     x: &mut [Vec3],
     v: &mut [Vec3],
     f: &[Vec3],
@@ -72,4 +72,11 @@ pub(super) fn stormer(
         sum += squares(*x, *v);
     }
     sum
+}
+
+pub(super) fn step_back(d: &mut [Vec3], v: &[Vec3], f: &[Vec3], w: &[f32], dt: f32) {
+    let back = -0.5 * (dt * dt);
+    for (((d, v), f), w) in d.iter_mut().zip(v).zip(f).zip(w) {
+        *d = (*v * dt).mul_add(*f * *w, back);
+    }
 }

@@ -9,7 +9,8 @@
 //! Why assembly: stable Rust exposes no FPU target feature on these targets, so `VSQRT.F32` is
 //! reachable only through a call, which makes LLVM spill the loop's live values around it; and
 //! the portable loop's index checks and address arithmetic cost another 20 instructions a spring.
-//! Here an exact spring is 47 instructions (the loop unrolled by two: 48 with its own):
+//! Here an exact spring is 47 instructions, 49 with the loop's own (not unrolled: the exact
+//! loop is written for instructions and flash):
 //! 2 loads of the indices, 1 of rest length, stiffness and damping (`VLDM`), 2 `MLA` for the
 //! node addresses, 2 adds for the velocities, 4 `VLDM` of positions and velocities, 6
 //! subtractions, 3 for the squared length, `VSQRT`, the length floor's add, `VDIV`, 3 for the
@@ -19,8 +20,9 @@
 //! The refined loops are written for cycles rather than instructions: `VSQRT`, the add and
 //! `VDIV` (3 instructions, 29 cycles) become 14 one-cycle ones (the kept inverse length's load
 //! and store, the softening, the half, 2 Newton steps of 4, the magnitude and `l = l^2 r`),
-//! and each `VMLA` (3 cycles) a `VMUL` and a `VADD` (2): 64 instructions a spring, about 95
-//! cycles against the exact loop's 48 and 114 (`examples/mps2-an386/cycles.py` adds them up).
+//! each `VMLA` (3 cycles) a `VMUL` and a `VADD` (2), and the loop is unrolled by two (a taken
+//! branch costs 2 to 4 cycles): 64 instructions a spring, about 96 cycles against the exact
+//! loop's 49 and 116 (`examples/mps2-an386/cycles.py` adds them up).
 
 #![allow(unsafe_code)]
 
@@ -292,8 +294,8 @@ macro_rules! refined_constants {
     };
 }
 
-/// The loop over the springs from r0 to r1, unrolled by two (a taken branch costs 2 to 4
-/// cycles on the M4): an odd count starts at the second copy.
+/// The loop over the springs from r0 to r1, unrolled by two: an odd count starts at the second
+/// copy.
 macro_rules! unrolled {
     ($body:expr) => {
         concat!(
@@ -313,7 +315,7 @@ macro_rules! unrolled {
     };
 }
 
-/// The loop over the springs from r0 to r1, not unrolled.
+/// The loop over the springs from r0 to r1, not unrolled (the flags of `tst` unused).
 macro_rules! rolled {
     ($body:expr) => {
         concat!(
@@ -349,7 +351,7 @@ unsafe extern "C" fn spring_loop(
     core::arch::naked_asm!(
         prologue!(),
         exact_constants!(),
-        unrolled!(spring_body!(vmla, exact_length!())),
+        rolled!(spring_body!(vmla, exact_length!())),
         floor_lo = const LENGTH_FLOOR.to_bits() & 0xffff,
         floor_hi = const LENGTH_FLOOR.to_bits() >> 16,
     )

@@ -3,7 +3,7 @@
 //!
 //! Two implementations of the same arithmetic, bit for bit:
 //! - `portable`: Rust, for every other target;
-//! - `arm` (hard-float ARM only): Thumb-2 assembly, 48 instructions an ordinary spring on a
+//! - `arm` (hard-float ARM only): Thumb-2 assembly, 49 instructions an ordinary spring on a
 //!   Cortex-M4F instead of about 100 (`examples/mps2-an386/report.sh` fits them under QEMU).
 
 #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
