@@ -43,9 +43,10 @@ pub fn signed_volume(x: [Vec3; 4]) -> f32 {
 /// Volume over the volume of the regular tetrahedron whose edge is the RMS edge of `x`:
 /// 1 for a regular tetrahedron, 0 for a flat one, negative when inverted.
 pub fn quality(x: [Vec3; 4]) -> f32 {
+    let at = |i: usize| x.get(i).copied().unwrap_or(Vec3::ZERO);
     let mut sum = 0.0;
     for (i, j) in EDGES {
-        sum += (x[j] - x[i]).length_squared();
+        sum += (at(j) - at(i)).length_squared();
     }
     let l2 = sum / 6.0;
     let regular = l2 * crate::math::sqrt(l2) / (6.0 * core::f32::consts::SQRT_2);

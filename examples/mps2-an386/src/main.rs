@@ -250,13 +250,13 @@ fn instruction_report(t: &mut Timing) -> u32 {
             let integ = t.suite.get(k);
             let dt = timing::dt(m);
             let mut counts = [0u32; 2];
-            for (slot, warm) in [(0usize, 3usize), (1, 50)] {
+            for (count, warm) in counts.iter_mut().zip([3usize, 50]) {
                 for _ in 0..warm {
                     let _ = integ.step(&view, &t.loads, &mut t.state, dt);
                 }
                 let start = now();
                 let ok = integ.step(&view, &t.loads, &mut t.state, dt).is_ok();
-                counts[slot] = if ok { instructions_since(start) } else { 0 };
+                *count = if ok { instructions_since(start) } else { 0 };
                 failures += !ok as u32;
             }
             say!(

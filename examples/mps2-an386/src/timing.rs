@@ -33,6 +33,8 @@ pub const fn dt(k: usize) -> f32 {
 }
 
 /// Builds timing mesh `k` into `b` with one end pinned; returns the node a point force pushes.
+/// Not inlined: the box builder's frame stays its own.
+#[inline(never)]
 pub fn build<const N: usize, const S: usize, const T: usize>(
     k: usize,
     b: &mut MeshBuffer<N, S, T>,
