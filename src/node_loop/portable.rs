@@ -8,8 +8,21 @@ pub(super) fn weights(f: &mut [Vec3], m: &[f32], g: Vec3) {
     }
 }
 
-fn squares(x: Vec3, v: Vec3) -> f32 {
-    x.length_squared() + v.length_squared()
+/// Whether `|x|^2 + |v|^2` is finite. The loops AND these instead of summing the squares, as
+/// the chip's loops do: a one-cycle dependency from node to node instead of a four-cycle add
+/// (3% of a step on x86-64), and the same verdict (the sum is finite exactly when every term is,
+/// unless it overflows, which `State::finish` then rescans).
+fn finite(x: Vec3, v: Vec3) -> bool {
+    x.length_squared() + v.length_squared() < f32::INFINITY
+}
+
+/// The divergence sum the callers expect: 0 when every node was finite, else infinity.
+fn verdict(ok: bool) -> f32 {
+    if ok {
+        0.0
+    } else {
+        f32::INFINITY
+    }
 }
 
 pub(super) fn update<const KICK_FIRST: bool, const FEWEST_CYCLES: bool>(
@@ -20,7 +33,7 @@ pub(super) fn update<const KICK_FIRST: bool, const FEWEST_CYCLES: bool>(
     a: f32,
     b: f32,
 ) -> f32 {
-    let mut sum = 0.0;
+    let mut ok = true;
     for (((x, v), f), w) in x.iter_mut().zip(v.iter_mut()).zip(f).zip(w) {
         if KICK_FIRST {
             *v = v.mul_add(*f, *w * a);
@@ -29,9 +42,9 @@ pub(super) fn update<const KICK_FIRST: bool, const FEWEST_CYCLES: bool>(
             *x = x.mul_add(*v, b);
             *v = v.mul_add(*f, *w * a);
         }
-        sum += squares(*x, *v);
+        ok &= finite(*x, *v);
     }
-    sum
+    verdict(ok)
 }
 
 pub(super) fn drift_weights(
@@ -63,15 +76,15 @@ pub(super) fn stormer(
     dt: f32,
 ) -> f32 {
     let (dt2, inv_dt) = (dt * dt, 1.0 / dt);
-    let mut sum = 0.0;
+    let mut ok = true;
     for ((((x, v), f), w), d) in x.iter_mut().zip(v.iter_mut()).zip(f).zip(w).zip(d) {
         let a = *f * *w;
         *d = d.mul_add(a, dt2);
         *x += *d;
         *v = (*d * inv_dt).mul_add(a, 0.5 * dt);
-        sum += squares(*x, *v);
+        ok &= finite(*x, *v);
     }
-    sum
+    verdict(ok)
 }
 
 pub(super) fn step_back(d: &mut [Vec3], v: &[Vec3], f: &[Vec3], w: &[f32], dt: f32) {

@@ -5,7 +5,8 @@ use crate::spring::Spring;
 
 /// Adds every spring-damper force into `force`, reading positions `x` (m) and velocities `v`
 /// (m/s); with `REPULSIVE`, springs act only when compressed. Indices were checked when the
-/// springs were added; the `get` calls only keep the loop free of panicking paths.
+/// springs were added: clamping them to the last node (a no-op on any mesh) proves every index
+/// in range to the compiler, so the loop has neither a panicking path nor a branch for them.
 #[inline(always)]
 pub(crate) fn accumulate<const REPULSIVE: bool>(
     springs: &[Spring],
@@ -13,19 +14,16 @@ pub(crate) fn accumulate<const REPULSIVE: bool>(
     v: &[Vec3],
     force: &mut [Vec3],
 ) {
+    let n = x.len().min(v.len()).min(force.len());
+    let Some(last) = n.checked_sub(1) else {
+        return;
+    };
+    let (x, v, force) = (&x[..n], &v[..n], &mut force[..n]);
     for s in springs {
-        let (i, j) = (s.i as usize, s.j as usize);
-        let (Some(xi), Some(xj), Some(vi), Some(vj)) = (x.get(i), x.get(j), v.get(i), v.get(j))
-        else {
-            continue;
-        };
-        let f = s.force::<REPULSIVE>(*xj - *xi, *vj - *vi);
-        if let Some(fi) = force.get_mut(i) {
-            *fi += f;
-        }
-        if let Some(fj) = force.get_mut(j) {
-            *fj -= f;
-        }
+        let (i, j) = ((s.i as usize).min(last), (s.j as usize).min(last));
+        let f = s.force::<REPULSIVE>(x[j] - x[i], v[j] - v[i]);
+        force[i] += f;
+        force[j] -= f;
     }
 }
 
