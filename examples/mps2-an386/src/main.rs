@@ -26,6 +26,7 @@ use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::debug;
+mod c_step;
 mod stack;
 mod timing;
 mod timing_mesh;
@@ -100,6 +101,7 @@ fn instructions_since(start: (u32, u32)) -> u32 {
 #[entry]
 fn main() -> ! {
     static mut GOLDEN: Goldens = Goldens::new();
+    static mut PLAIN: c_step::Plain<{ BIG.node_count() }> = c_step::Plain::new();
     static mut TIMING: Timing = Timing::new();
     static mut PROBE: Probe<8> = Probe::new();
     static mut TOUR_PROBE: Probe<4> = Probe::new();
@@ -179,6 +181,7 @@ fn main() -> ! {
 
     let t = TIMING;
     failures += instruction_report(t);
+    failures += c_report(t, PLAIN);
     // The haptic probe: instructions of one contact tick (the scan of every node and the
     // coupling) while pressing into the right edge of the 200-node mesh.
     let pmesh = mesh(20, 10);
@@ -269,6 +272,67 @@ fn instruction_report(t: &mut Timing) -> u32 {
                 counts[1]
             );
         }
+    }
+    failures
+}
+
+/// Prints the instructions of one semi-implicit Euler step in plain C (`c_step`) on every
+/// timing mesh, counted as the kernel's are, after checking that 20 steps of it give the
+/// kernel's bits. Returns the number of failures.
+#[inline(never)]
+fn c_report(t: &mut Timing, plain: &mut c_step::Plain<{ BIG.node_count() }>) -> u32 {
+    use springmesh::SemiImplicitEuler;
+    let mut failures = 0u32;
+    for (m, mesh_name) in timing::NAMES.iter().enumerate() {
+        t.loads.clear_forces();
+        let built = timing::build(m, &mut t.buffer).and_then(|_| t.state.reset(&t.buffer.mesh()));
+        if built.is_err() {
+            failures += 1;
+            continue;
+        }
+        let view = t.buffer.mesh();
+        let n = view.node_count();
+        let dt = timing::dt(m);
+        let start = |plain: &mut c_step::Plain<{ BIG.node_count() }>,
+                     s: &State<{ BIG.node_count() }>| {
+            for ((x, v), (sx, sv)) in plain
+                .x
+                .iter_mut()
+                .zip(plain.v.iter_mut())
+                .zip(s.positions().iter().zip(s.velocities()))
+            {
+                *x = *sx;
+                *v = *sv;
+            }
+        };
+        start(plain, &t.state);
+        for _ in 0..20 {
+            let _ = SemiImplicitEuler.step(&view, &t.loads, &mut t.state, dt);
+            plain.semi_implicit_euler(&view, dt);
+        }
+        let same = t.state.positions() == plain.x.get(..n).unwrap_or(&[])
+            && t.state.velocities() == plain.v.get(..n).unwrap_or(&[]);
+        if !same {
+            say!("c {} differs from the kernel", mesh_name);
+            failures += 1;
+        }
+        let mut counts = [0u32; 2];
+        for (count, warm) in counts.iter_mut().zip([3usize, 50]) {
+            for _ in 0..warm {
+                plain.semi_implicit_euler(&view, dt);
+            }
+            let start = now();
+            plain.semi_implicit_euler(&view, dt);
+            *count = instructions_since(start);
+        }
+        say!(
+            "instructions mesh {} nodes {} springs {} c_semi_implicit_euler {} then {}",
+            mesh_name,
+            n,
+            view.spring_count(),
+            counts[0],
+            counts[1]
+        );
     }
     failures
 }
