@@ -7,7 +7,7 @@
 //! `RUSTFLAGS="-C target-cpu=native"` for the native build: the C is then built with
 //! `-march=native` too). Prints, for each mesh and step, the nanoseconds a step of each, their
 //! ratio and the kernel's nanoseconds a spring, and checks first that both give the same bits
-//! (both under the flush-to-zero the timing sets).
+//! (both under the flush-to-zero the timing sets); then the time to build the 4,096-node box.
 
 use springmesh::mesh::{Split, SpringParams, SquareMesh, TetBox};
 use springmesh::{Integrator, Material, Model, PositionVerlet, SemiImplicitEuler, Vec3};
@@ -167,4 +167,22 @@ fn main() {
     box_case!("box-7x5x5", [7, 5, 5]);
     box_case!("box-9x9x9", [9, 9, 9]);
     box_case!("box-15x15x15", [15, 15, 15]);
+    build_time();
+}
+
+/// The time to build the 4,096-node liver box (the fastest of five).
+fn build_time() {
+    const B: TetBox = TetBox::new([15, 15, 15], 0.01, Split::Six);
+    let mut best = f64::MAX;
+    for _ in 0..5 {
+        let mut m: Box<Model<{ B.node_count() }, { B.spring_count() }>> = Box::default();
+        let t = Instant::now();
+        B.build(&Material::LIVER, &mut *m.edit()).unwrap();
+        best = best.min(t.elapsed().as_secs_f64() * 1e3);
+    }
+    println!(
+        "build box-15x15x15 {} nodes {} springs: {best:.1} ms",
+        B.node_count(),
+        B.spring_count()
+    );
 }

@@ -198,14 +198,30 @@ impl TetBox {
     }
 
     fn corner(&self, cell: (usize, usize, usize), c: usize) -> u16 {
-        // A validated box's corners are all in it (at most 65,536 nodes).
-        self.node_at(
-            (cell.0 + (c & 1)) as u16,
-            (cell.1 + (c >> 1 & 1)) as u16,
-            (cell.2 + (c >> 2 & 1)) as u16,
-        )
-        .unwrap_or(0)
+        // A validated box's corners are all in it and their indices fit a u16 (at most
+        // 65,536 nodes), so no check is needed here; on a box that would not validate the
+        // index is wrong but nothing panics.
+        let (a, b, _) = self.dims();
+        let (row, plane) = (a + 1, (a + 1).wrapping_mul(b + 1));
+        let (i, j, k) = (
+            cell.0 + (c & 1),
+            cell.1 + (c >> 1 & 1),
+            cell.2 + (c >> 2 & 1),
+        );
+        i.wrapping_add(row.wrapping_mul(j))
+            .wrapping_add(plane.wrapping_mul(k)) as u16
     }
+}
+
+/// Six times the signed volume of the tetrahedron of unit-cube corners `c` (bit 0 x, bit 1 y,
+/// bit 2 z).
+fn unit_cube_volume(c: [usize; 4]) -> i32 {
+    let o = |c: usize| [(c & 1) as i32, (c >> 1 & 1) as i32, (c >> 2 & 1) as i32];
+    let (p, a, b, d) = (o(c[0]), o(c[1]), o(c[2]), o(c[3]));
+    let e = |q: [i32; 3]| [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+    let (a, b, d) = (e(a), e(b), e(d));
+    a[0] * (b[1] * d[2] - b[2] * d[1]) - a[1] * (b[0] * d[2] - b[2] * d[0])
+        + a[2] * (b[0] * d[1] - b[1] * d[0])
 }
 
 impl TetSource for TetBox {
@@ -270,7 +286,10 @@ impl TetSource for TetBox {
             Split::Five => FIVE_EVEN[t % 5],
         };
         let mut tet = corners.map(|c| self.corner(cell, c));
-        if signed_volume(tet.map(|i| self.node(i as usize))) < 0.0 {
+        // Every cell is a translate of the unit cube (the spacing is positive), so the
+        // orientation is the sign of the corners' integer offsets' determinant: exact, and
+        // no node positions to compute.
+        if unit_cube_volume(corners) < 0 {
             tet.swap(2, 3);
         }
         tet
@@ -350,7 +369,7 @@ impl Star {
 fn star(
     src: &impl TetSource,
     a: u16,
-    volumes: impl Fn(usize) -> f32,
+    volumes: impl Fn([u16; 4]) -> f32,
     out: &mut Star,
 ) -> Result<(), Error> {
     out.partners.clear();
@@ -364,7 +383,7 @@ fn star(
         }
         let tet = src.tetrahedron(t);
         if tet.contains(&a) {
-            result = add_to_star(out, a, tet, volumes(t));
+            result = add_to_star(out, a, tet, volumes(tet));
         }
     });
     result?;
@@ -454,7 +473,7 @@ fn write<const N: usize, const S: usize, const T: usize>(
             return Err(Error::DegenerateTetrahedron);
         }
     }
-    let volume = |t: usize| signed_volume(corners(src.tetrahedron(t)));
+    let volume = |tet: [u16; 4]| signed_volume(corners(tet));
     let mut edges = 0;
     let mut s = Star::new();
     for a in (0..n).map(|a| a as u16) {
@@ -492,10 +511,10 @@ fn write<const N: usize, const S: usize, const T: usize>(
     }
     if T > 0 {
         for t in 0..src.tetrahedron_count() {
-            let nodes = src.tetrahedron(t).map(|i| base as u16 + i);
+            let tet = src.tetrahedron(t);
             model.push_tetrahedron(Tetrahedron {
-                nodes,
-                rest_volume: volume(t),
+                nodes: tet.map(|i| base as u16 + i),
+                rest_volume: volume(tet),
             })?;
         }
     }

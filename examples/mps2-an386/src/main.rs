@@ -180,6 +180,18 @@ fn main() -> ! {
     }
 
     let t = TIMING;
+    // The 288-node, 1,527-spring liver box built at run time (its tetrahedra kept).
+    let start = now();
+    let built = timing::build(5, &mut t.buffer).is_ok();
+    let n = instructions_since(start);
+    failures += !built as u32;
+    say!(
+        "instructions build box-7x5x5-six nodes {} springs {} tetrahedra {} {}",
+        t.buffer.node_count(),
+        t.buffer.spring_count(),
+        t.buffer.mesh().tetrahedra().len(),
+        n
+    );
     failures += instruction_report(t);
     failures += c_report(t, PLAIN);
     // The haptic probe: instructions of one contact tick (the scan of every node and the
