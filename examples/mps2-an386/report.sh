@@ -6,6 +6,12 @@ set -euo pipefail
 cd "$(dirname "$0")"
 mkdir -p reports
 
+# .text .rodata .data .bss of an ELF, in bytes.
+sections() {
+  arm-none-eabi-size -A "$1" |
+    awk '$1==".text"{t=$2} $1==".rodata"{r=$2} $1==".data"{d=$2} $1==".bss"{b=$2} END{print t, r, d, b}'
+}
+
 {
   echo "| mesh | nodes | springs | integrators | flash (.text + .rodata + .data) | RAM (.data + .bss) |"
   echo "|---|---:|---:|---|---:|---:|"
@@ -16,18 +22,16 @@ mkdir -p reports
       [ "$mesh" = 200 ] && feats=${feats/mesh-200/}
       feats=${feats#,}
       cargo build -q --release --bin size ${feats:+--features $feats}
-      read -r text rodata data bss < <(arm-none-eabi-size -A target/thumbv7em-none-eabihf/release/size |
-        awk '$1==".text"{t=$2} $1==".rodata"{r=$2} $1==".data"{d=$2} $1==".bss"{b=$2} END{print t, r, d, b}')
-      label=$([ "$set" = only-verlet ] && echo "position Verlet" || echo "all seven")
+      read -r text rodata data bss < <(sections target/thumbv7em-none-eabihf/release/size)
+      label=$([ "$set" = only-verlet ] && echo "position Verlet" || echo "all nine")
       echo "| $dims | $n | $s | $label | $((text + rodata + data)) B | $((data + bss)) B |"
     done
   done
   for set in only-verlet all; do
     feats="lobe"; [ "$set" = only-verlet ] && feats="$feats,only-verlet"
     cargo build -q --release --bin size --features $feats
-    read -r text rodata data bss < <(arm-none-eabi-size -A target/thumbv7em-none-eabihf/release/size |
-      awk '$1==".text"{t=$2} $1==".rodata"{r=$2} $1==".data"{d=$2} $1==".bss"{b=$2} END{print t, r, d, b}')
-    label=$([ "$set" = only-verlet ] && echo "position Verlet" || echo "all seven")
+    read -r text rodata data bss < <(sections target/thumbv7em-none-eabihf/release/size)
+    label=$([ "$set" = only-verlet ] && echo "position Verlet" || echo "all nine")
     echo "| baked lobe (flash tables) | 840 | 4674 | $label | $((text + rodata + data)) B | $((data + bss)) B |"
     [ "$set" = only-verlet ] && lobe_ram=$((data + bss))
   done
@@ -36,7 +40,25 @@ mkdir -p reports
   echo "inverse mass a node; 16 bytes a spring). The state is \`36 N\` (\`State::<N>::BYTES\`), the loads \`16 L\` for"
   echo "\`L\` point forces. A baked mesh stays in flash: the lobe with position Verlet takes $lobe_ram bytes of RAM for"
   echo "its 840 nodes and 4674 springs, $(awk "BEGIN{printf \"%.1f\", $lobe_ram / 840}") bytes a node and none a spring (state, 4 point loads and cortex-m-rt's own words)."
-  echo "With every integrator the RAM adds their scratch: Stormer Verlet 12 N, implicit Euler 64 N, PBD 12 N, XPBD 12 N + 4 S."
+  echo "With every integrator the RAM adds their scratch: Stormer Verlet 12 N, implicit Euler 64 N, PBD 12 N, XPBD 12 N + 4 S,"
+  echo "each refined step 4 S (its kept inverse lengths)."
+  echo
+  echo "Flash of one step with everything it calls, in this profile (opt-level \"s\", fat LTO): the size"
+  echo "build with that integrator alone (\`--features lobe,only-NAME\`) less the build with none (\`only-none\`):"
+  echo
+  echo "| step | flash with its callees | within 2 KiB |"
+  echo "|---|---:|---|"
+  cargo build -q --release --bin size --features lobe,only-none
+  read -r t0 r0 d0 _ < <(sections target/thumbv7em-none-eabihf/release/size)
+  base=$((t0 + r0 + d0))
+  for pair in explicit:explicit_euler semi:semi_implicit_euler stormer:stormer_verlet verlet:position_verlet \
+              semi-refined:semi_implicit_euler_refined verlet-refined:position_verlet_refined; do
+    f=${pair%%:*}; name=${pair#*:}
+    cargo build -q --release --bin size --features lobe,only-$f
+    read -r t r d _ < <(sections target/thumbv7em-none-eabihf/release/size)
+    bytes=$((t + r + d - base))
+    echo "| $name | $bytes B | $([ $bytes -le 2048 ] && echo yes || echo no) |"
+  done
   echo
   cargo build -q --release --bin springmesh-mps2-an386
   echo "Largest stack frames of the firmware (release, fat LTO, every integrator and the whole API"
@@ -48,7 +70,7 @@ mkdir -p reports
     awk '{f=$1; $1=""; sub(/^ /, ""); printf "| %s | `%s` |\n", f, $0}'
 } > reports/size.md
 
-out=$(timeout 600 cargo run -q --release --bin springmesh-mps2-an386)
+out=$(timeout 900 cargo run -q --release --bin springmesh-mps2-an386)
 {
   echo "Peak stack (bytes) under QEMU, measured by painting the stack before each call and finding"
   echo "the deepest word overwritten after it (interrupts masked):"
@@ -58,25 +80,37 @@ out=$(timeout 600 cargo run -q --release --bin springmesh-mps2-an386)
   echo "$out" | awk '/^stack / {n=$(NF-1); $1=""; $NF=""; $(NF-1)=""; sub(/^ +/, ""); sub(/ +$/, ""); printf "| %s | %s B |\n", $0, n}'
   echo
 } > reports/stack.md
+echo "$out" | grep '^instructions ' > target/instructions.txt
+elf=target/thumbv7em-none-eabihf/release/springmesh-mps2-an386
 {
-  echo "| nodes | springs | integrator | instructions per step | instructions per spring |"
-  echo "|---:|---:|---|---:|---:|"
-  echo "$out" | awk '/^instructions square/ {printf "| %s | %s | %s | %s | %.1f |\n", $3, $5, $7, $8, $8 / $5}'
+  echo "Instructions of one step on six meshes of 1.0 to 5.3 springs a node, counted exactly under QEMU"
+  echo "(\`-icount shift=6\`: SysTick ticks x 40 / 64), fitted as \`instructions = a springs + b nodes + c\`"
+  echo "by least squares (\`python3 fit.py target/instructions.txt --markdown\`, this profile):"
   echo
-  echo "Counted exactly under QEMU with \`-icount shift=6\` (SysTick: instructions = ticks x 40 / 64)."
-  echo "Each step is measured twice, after 3 and after 53 steps; the two counts agree to within the"
-  echo "SysTick exception's own instructions, so the work does not depend on the state:"
-  echo "$out" | awk '/^instructions square/ {d=$8-$12; if (d<0) d=-d; if (d>m) m=d} END {printf "the largest difference is %d instructions.\n", m}'
+  echo "| mesh | nodes | springs | springs a node |"
+  echo "|---|---:|---:|---:|"
+  echo "$out" | awk '/^instructions mesh .* semi_implicit_euler / && !/refined/ {printf "| %s | %s | %s | %.2f |\n", $3, $5, $7, $7 / $5}'
   echo
-  echo "$out" | awk '/^instructions lobe/ {printf "The baked organ sample (host-tests/data/lobe_baked.rs, %s nodes, %s springs) takes %s instructions per position Verlet step (%.1f per spring).\n\n", $3, $5, $8, $8 / $5}'
-  echo "$out" | awk '/^instructions probe tick/ {printf "The haptic probe'"'"'s contact tick (scan of all %s nodes, coupling, limits) takes %s instructions on one tick and %s on another (SysTick resolves about 2 instructions), on top of the mesh step.\n\n", $4, $8, $10}'
-  echo "$out" | awk '/^instructions square 800/ {per[$7]=$8/$5} END {
-    budget = 168e6 / 1000 / 1.5
-    printf "A 1 kHz loop on a 168 MHz Cortex-M4F, assuming 1.5 cycles per instruction (FPU ops take 1, loads 2, VDIV and VSQRT 14), has %d instructions a tick. At the 800-node cost per spring that is, for a structural + shear grid (3.78 springs a node):\n\n", budget
-    printf "| integrator | springs per tick | nodes per tick |\n|---|---:|---:|\n"
-    n = split("explicit_euler semi_implicit_euler stormer_verlet position_verlet implicit_euler pbd xpbd", names, " ")
-    for (k = 1; k <= n; k++) { s = budget / per[names[k]]; printf "| %s | %d | %d |\n", names[k], s, s / 3.78 }
-  }'
+  python3 fit.py target/instructions.txt --markdown
+  echo
+  echo "\`c_semi_implicit_euler\` is the plain C step of \`host-tests/c/step.c\` (the host bench's), compiled by"
+  echo "arm-none-eabi-gcc -O3 for the M4F without contracted multiply-adds; the firmware checks that 20 of its"
+  echo "steps give the kernel's bits before counting it. \`*_refined\` are the steps with refined lengths"
+  echo "(\`integrate::Refined\`: no VSQRT or VDIV, written for cycles rather than instructions)."
+  echo "Each step is counted twice, after 3 and after 53 steps:"
+  echo "$out" | awk '/^instructions mesh/ {d=$9-$11; if (d<0) d=-d; if (d>m) m=d} END {printf "the two counts differ by at most %d instructions (SysTick resolves about 2), so the work does not depend on the state.\n", m}'
+  echo
+  echo "Cycles, estimated from the loops' own instructions by the Cortex-M4 TRM's timings"
+  echo "(\`python3 cycles.py ELF target/instructions.txt --markdown\`; the model is written out in its header:"
+  echo "FPU ops 1 cycle, VMLA 3, VDIV and VSQRT 14, VLDM/VSTM 1 + n, loads 2 (1 when pipelined), taken"
+  echo "branches 3; the rest of a step at 2 cycles an instruction). QEMU counts no cycles; only silicon"
+  echo "measures them:"
+  echo
+  python3 cycles.py "$elf" target/instructions.txt --markdown
+  echo
+  echo "$out" | awk '/^instructions lobe/ {printf "The baked organ sample (host-tests/data/lobe_baked.rs, %s nodes, %s springs) takes %s instructions per position Verlet step.\n\n", $3, $5, $8}'
+  echo "$out" | awk '/^instructions build/ {printf "Building the %s-node, %s-spring liver box at run time (its %s tetrahedra kept) takes %s instructions.\n\n", $5, $7, $9, $10}'
+  echo "$out" | awk '/^instructions probe tick/ {printf "The haptic probe'"'"'s contact tick (scan of all %s nodes, coupling, limits) takes %s instructions on one tick and %s on another, on top of the mesh step.\n", $4, $8, $10}'
 } > reports/instructions.md
 
 python3 - <<'PY'
