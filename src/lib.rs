@@ -98,6 +98,12 @@
 //! out as `&'static mut`). A position Verlet step of the baked 840-node sample takes 36 bytes of
 //! RAM a node and none a spring, and no function keeps a stack frame over 1 KiB; the firmware
 //! in `examples/mps2-an386` shows the whole loop and reports both.
+//!
+//! On hard-float Cortex-M the spring loop and the explicit integrators' node passes are Thumb-2
+//! assembly doing the Rust loops' operations in their order (bit for bit the host's results):
+//! 49 instructions a spring and 34 to 44 a node. For a 1 kHz loop on an M4F, wrap the
+//! integrator in [`Refined`](integrate::Refined): no square root or division in the spring
+//! loop, the forces equal to f32 rounding ([`lengths`]).
 #![no_std]
 #![deny(missing_docs)]
 #![deny(unsafe_code)]
