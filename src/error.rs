@@ -62,6 +62,8 @@ pub enum Capacity {
     NodeDegree,
     /// The point-force capacity `L` of [`Loads`](crate::Loads).
     Loads,
+    /// Storage the caller lends for working data (an index of a mesh's tetrahedra).
+    Storage,
 }
 
 /// Every way a springmesh call can fail. More may come: match with a wildcard.

@@ -18,11 +18,15 @@ pub fn build(
     pin_x_below: f32,
 ) -> Result<Box<BakeModel>, springmesh::Error> {
     let mut m: Box<BakeModel> = Box::new(Model::new());
-    TetMesh {
+    let tables = TetMesh {
         nodes: &mesh.nodes,
         tetrahedra: &mesh.tetrahedra,
-    }
-    .build(material, &mut *m.edit())?;
+    };
+    // Indexed: linear in the mesh, where a plain table scan is nodes x tetrahedra.
+    let mut storage = vec![0u32; TetMesh::index_words(mesh.nodes.len(), mesh.tetrahedra.len())];
+    tables
+        .index(&mut storage)?
+        .build(material, &mut *m.edit())?;
     let pins: Vec<u16> = (0..m.node_count() as u16)
         .filter(|&i| m.rest_positions()[i as usize].x < pin_x_below)
         .collect();

@@ -341,8 +341,9 @@ fn tetra_sheet_from_material_has_the_plane_stress_springs() {
     );
 }
 
-/// A box lattice visits only the cells around each node, and builds bit for bit what the same
-/// tables build by scanning every tetrahedron.
+/// A box lattice visits only the cells around each node, and an indexed table mesh only the
+/// tetrahedra listed for it; both build bit for bit what the same tables build by scanning
+/// every tetrahedron.
 #[test]
 fn tetra_box_builds_like_its_own_tables() {
     for split in [Split::Five, Split::Six] {
@@ -366,10 +367,63 @@ fn tetra_box_builds_like_its_own_tables() {
                 springmesh_host_tests::snapshot(&*from_tables),
                 "{cells:?} {split:?}"
             );
+            let mesh = TetMesh {
+                nodes: &nodes,
+                tetrahedra: &tets,
+            };
+            let mut storage = vec![0u32; TetMesh::index_words(nodes.len(), tets.len())];
+            let mut indexed: Box<Model<80, 400, 200>> = Box::default();
+            mesh.index(&mut storage)
+                .unwrap()
+                .build(&Material::LIVER, &mut *indexed.edit())
+                .unwrap();
+            assert_eq!(
+                springmesh_host_tests::snapshot(&*from_box),
+                springmesh_host_tests::snapshot(&*indexed),
+                "indexed {cells:?} {split:?}"
+            );
+            // Too little storage, or a node past the table: refused.
+            let short = TetMesh::index_words(nodes.len(), tets.len()) - 1;
+            assert_eq!(
+                mesh.index(&mut storage[..short]).err(),
+                Some(Error::CapacityExceeded(springmesh::Capacity::Storage))
+            );
+            let mut bad = tets.clone();
+            bad[0][2] = nodes.len() as u16;
+            let bad_mesh = TetMesh {
+                nodes: &nodes,
+                tetrahedra: &bad,
+            };
+            assert_eq!(
+                bad_mesh.index(&mut storage).err(),
+                Some(Error::IndexOutOfRange)
+            );
         }
     }
-    // Linear: a 4,352-node box (no timing asserted; the figure is printed).
+    // Linear: a 4,352-node box, and the same from its tables indexed (no timing asserted; the
+    // figures are printed).
     let big = TetBox::new([16, 15, 15], 0.005, Split::Six);
+    let nodes: Vec<[f32; 3]> = (0..big.node_count()).map(|i| big.node(i).into()).collect();
+    let tets: Vec<[u16; 4]> = (0..big.tetrahedron_count())
+        .map(|t| big.tetrahedron(t))
+        .collect();
+    let mut storage = vec![0u32; TetMesh::index_words(nodes.len(), tets.len())];
+    let mut m: Box<Model<4352, 30_000, 0>> = Box::default();
+    let start = std::time::Instant::now();
+    TetMesh {
+        nodes: &nodes,
+        tetrahedra: &tets,
+    }
+    .index(&mut storage)
+    .unwrap()
+    .build(&Material::LIVER, &mut *m.edit())
+    .unwrap();
+    println!(
+        "tetra tables of {} nodes, {} tetrahedra indexed and built in {:.1} ms",
+        m.node_count(),
+        tets.len(),
+        start.elapsed().as_secs_f64() * 1e3
+    );
     let mut m: Box<Model<4352, 30_000, 0>> = Box::default();
     let start = std::time::Instant::now();
     big.build(&Material::LIVER, &mut *m.edit()).unwrap();

@@ -15,5 +15,5 @@ pub mod view;
 pub use baked::BakedMesh;
 pub use buffer::MeshBuffer;
 pub use square::{SpringKinds, SpringParams, SquareMesh};
-pub use tetra::{Split, TetBox, TetMesh, TetSource};
+pub use tetra::{IndexedTetMesh, Split, TetBox, TetMesh, TetSource};
 pub use view::Mesh;

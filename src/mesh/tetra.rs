@@ -37,8 +37,8 @@ pub trait TetSource {
 
     /// Calls `visit(t)`, in increasing `t`, for every tetrahedron that may hold node `a` (at
     /// least all that do). The default visits every tetrahedron, which makes a build
-    /// `O(nodes x tetrahedra)`; a source that knows its neighbourhoods (a box lattice) visits
-    /// only those, and its build is linear.
+    /// `O(nodes x tetrahedra)`; a source that knows its neighbourhoods (a box lattice, an
+    /// [`IndexedTetMesh`]) visits only those, and its build is linear.
     fn candidates(&self, a: u16, visit: &mut dyn FnMut(usize)) {
         let _ = a;
         for t in 0..self.tetrahedron_count() {
@@ -318,7 +318,8 @@ impl TetBox {
 }
 
 /// A mesh from tables: node positions (m) and tetrahedra as node indices, each positively
-/// oriented (see [`signed_volume`]). The tables can be `static`, in flash.
+/// oriented (see [`signed_volume`]). The tables can be `static`, in flash. Its build scans every
+/// tetrahedron for every node; [`index`](Self::index) it first for a build linear in the mesh.
 #[derive(Clone, Copy)]
 pub struct TetMesh<'a> {
     /// Node positions (m).
@@ -340,6 +341,127 @@ impl TetSource for TetMesh<'_> {
     }
     fn tetrahedron(&self, t: usize) -> [u16; 4] {
         self.tetrahedra.get(t).copied().unwrap_or([0; 4])
+    }
+}
+
+impl<'a> TetMesh<'a> {
+    /// Words of storage [`index`](Self::index) needs for `nodes` nodes and `tetrahedra`
+    /// tetrahedra: one a node and one more, four a tetrahedron.
+    pub const fn index_words(nodes: usize, tetrahedra: usize) -> usize {
+        nodes + 1 + 4 * tetrahedra
+    }
+
+    /// Lists the tetrahedra around each node into `storage` (a counting sort, `O(N + T)`), so
+    /// that a build visits only those: `O(N + T)` instead of `O(N T)`, the same mesh bit for
+    /// bit. Refused with `CapacityExceeded(Storage)` when `storage` is shorter than
+    /// [`index_words`](Self::index_words), `IndexOutOfRange` when a tetrahedron names a node
+    /// past the table; either way the tables are untouched (they are only read).
+    ///
+    /// ```
+    /// use springmesh::mesh::{MeshBuffer, TetMesh, TetSource};
+    /// use springmesh::Material;
+    /// let nodes = [[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.0, 0.01, 0.0], [0.0, 0.0, 0.01]];
+    /// let tets = [[0, 1, 2, 3]];
+    /// let mesh = TetMesh { nodes: &nodes, tetrahedra: &tets };
+    /// let mut storage = [0u32; TetMesh::index_words(4, 1)];
+    /// let mut b: MeshBuffer<4, 6> = MeshBuffer::new();
+    /// mesh.index(&mut storage)?.build(&Material::LIVER, &mut b)?;
+    /// assert_eq!(b.spring_count(), 6);
+    /// # Ok::<(), springmesh::Error>(())
+    /// ```
+    pub fn index<'s>(&self, storage: &'s mut [u32]) -> Result<IndexedTetMesh<'s>, Error>
+    where
+        'a: 's,
+    {
+        let (n, t) = (self.nodes.len(), self.tetrahedra.len());
+        let words = Self::index_words(n, t);
+        let Some(storage) = storage.get_mut(..words) else {
+            return Err(Error::CapacityExceeded(Capacity::Storage));
+        };
+        let (start, incident) = storage.split_at_mut(n + 1);
+        start.fill(0);
+        for tet in self.tetrahedra {
+            for &v in tet {
+                match start.get_mut(v as usize + 1) {
+                    Some(c) if (v as usize) < n => *c += 1,
+                    _ => return Err(Error::IndexOutOfRange),
+                }
+            }
+        }
+        for i in 1..start.len() {
+            let before = start.get(i - 1).copied().unwrap_or(0);
+            if let Some(c) = start.get_mut(i) {
+                *c += before;
+            }
+        }
+        // Each node's list in increasing tetrahedron order: `start[v]` runs as the cursor,
+        // ending at the next node's start, and is then shifted back.
+        for (k, tet) in self.tetrahedra.iter().enumerate() {
+            for &v in tet {
+                if let Some(c) = start.get_mut(v as usize) {
+                    if let Some(slot) = incident.get_mut(*c as usize) {
+                        *slot = k as u32;
+                    }
+                    *c += 1;
+                }
+            }
+        }
+        for i in (1..start.len()).rev() {
+            let before = start.get(i - 1).copied().unwrap_or(0);
+            if let Some(c) = start.get_mut(i) {
+                *c = before;
+            }
+        }
+        if let Some(c) = start.first_mut() {
+            *c = 0;
+        }
+        let (start, incident): (&'s [u32], &'s [u32]) = (start, incident);
+        Ok(IndexedTetMesh {
+            mesh: *self,
+            start,
+            incident,
+        })
+    }
+}
+
+/// A [`TetMesh`] with the tetrahedra around each node listed ([`TetMesh::index`]), so that a
+/// build visits only those. Builds the same mesh as the `TetMesh`, bit for bit.
+#[derive(Clone, Copy)]
+pub struct IndexedTetMesh<'a> {
+    mesh: TetMesh<'a>,
+    /// Where each node's list starts in `incident`; one more for the end.
+    start: &'a [u32],
+    /// Tetrahedron indices, node by node, each node's increasing.
+    incident: &'a [u32],
+}
+
+impl TetSource for IndexedTetMesh<'_> {
+    fn node_count(&self) -> usize {
+        self.mesh.node_count()
+    }
+    fn node(&self, i: usize) -> Vec3 {
+        self.mesh.node(i)
+    }
+    fn tetrahedron_count(&self) -> usize {
+        self.mesh.tetrahedron_count()
+    }
+    fn tetrahedron(&self, t: usize) -> [u16; 4] {
+        self.mesh.tetrahedron(t)
+    }
+    /// The tetrahedra listed for `a`, each once (a tetrahedron naming `a` twice is listed
+    /// twice, and refused by the build as degenerate anyway).
+    fn candidates(&self, a: u16, visit: &mut dyn FnMut(usize)) {
+        let a = a as usize;
+        let (Some(&s), Some(&e)) = (self.start.get(a), self.start.get(a + 1)) else {
+            return;
+        };
+        let mut last = None;
+        for &t in self.incident.get(s as usize..e as usize).unwrap_or(&[]) {
+            if last != Some(t) {
+                visit(t as usize);
+            }
+            last = Some(t);
+        }
     }
 }
 
