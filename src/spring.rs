@@ -90,11 +90,12 @@ impl Spring {
     /// use springmesh::{Spring, Vec3};
     /// let s = Spring::new(0, 1, 0.01, 40.0, 0.0);
     /// let d = Vec3::new(0.011, 0.0, 0.0);
-    /// // From 2% off, three Newton steps land on f32's rounding.
+    /// // From 2% off, two Newton steps leave 3.4 (0.02)^4 = 5e-7 of the inverse length: the
+    /// // force of this 10% stretch is then off by about ten times that.
     /// let mut r = 1.02 / 0.011;
     /// let f = s.force_refined::<false>(d, Vec3::ZERO, &mut r);
     /// let exact = s.force::<false>(d, Vec3::ZERO);
-    /// assert!((f.x - exact.x).abs() <= 1e-6 * exact.x.abs());
+    /// assert!((f.x - exact.x).abs() <= 1e-5 * exact.x.abs());
     /// assert!((r * 0.011 - 1.0).abs() < 1e-6);
     /// ```
     #[inline(always)]
