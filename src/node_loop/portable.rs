@@ -2,6 +2,26 @@
 
 use crate::math::Vec3;
 
+/// The components of `v`, in order.
+#[allow(unsafe_code)]
+fn flat(v: &[Vec3]) -> &[f32] {
+    // SAFETY: `Vec3` is `repr(C)`, three `f32` and no padding (size 12, align 4, asserted
+    // below), so `len` of them are `3 len` f32 in the same memory, borrowed as long.
+    unsafe { core::slice::from_raw_parts(v.as_ptr().cast::<f32>(), 3 * v.len()) }
+}
+
+/// [`flat`], mutable.
+#[allow(unsafe_code)]
+fn flat_mut(v: &mut [Vec3]) -> &mut [f32] {
+    // SAFETY: as `flat`, the borrow exclusive as `v`'s.
+    unsafe { core::slice::from_raw_parts_mut(v.as_mut_ptr().cast::<f32>(), 3 * v.len()) }
+}
+
+const _: () = assert!(
+    core::mem::size_of::<Vec3>() == 12 && core::mem::align_of::<Vec3>() == 4,
+    "Vec3 is three packed f32"
+);
+
 pub(super) fn weights(f: &mut [Vec3], m: &[f32], g: Vec3) {
     for (f, m) in f.iter_mut().zip(m) {
         *f = g * *m;
@@ -55,10 +75,12 @@ pub(super) fn drift_weights(
     h: f32,
     g: Vec3,
 ) {
-    for (((x, v), f), m) in x.iter_mut().zip(v).zip(f.iter_mut()).zip(m) {
-        *x = x.mul_add(*v, h);
-        *f = g * *m;
+    // Two passes, the drift over the components as one flat array: the compiler vectorises
+    // that (a loop over 12-byte structs it does not), as gcc does the C loop's.
+    for (x, v) in flat_mut(x).iter_mut().zip(flat(v)) {
+        *x += *v * h;
     }
+    weights(f, m, g);
 }
 
 pub(super) fn scale(out: &mut [Vec3], d: &[Vec3], s: f32) {
