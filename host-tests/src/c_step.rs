@@ -2,34 +2,8 @@
 //! the kernel against: semi-implicit Euler and position Verlet, the same physics in the same
 //! order, without the kernel's checks.
 
-use springmesh::{Mesh, Spring, Vec3};
-
-extern "C" {
-    fn c_semi_implicit_euler(
-        s: *const Spring,
-        springs: usize,
-        x: *mut Vec3,
-        v: *mut Vec3,
-        f: *mut Vec3,
-        m: *const f32,
-        w: *const f32,
-        nodes: usize,
-        g: Vec3,
-        dt: f32,
-    );
-    fn c_position_verlet(
-        s: *const Spring,
-        springs: usize,
-        x: *mut Vec3,
-        v: *mut Vec3,
-        f: *mut Vec3,
-        m: *const f32,
-        w: *const f32,
-        nodes: usize,
-        g: Vec3,
-        dt: f32,
-    );
-}
+use crate::c_ffi::{c_position_verlet, c_semi_implicit_euler, CStepFn};
+use springmesh::{Mesh, Vec3};
 
 /// Which C step.
 #[derive(Clone, Copy, Debug)]
@@ -70,7 +44,7 @@ pub fn step(which: CStep, mesh: &Mesh<'_>, state: &mut Plain, g: Vec3, dt: f32) 
     let n = mesh.node_count();
     assert!(state.x.len() == n && state.v.len() == n && state.f.len() == n);
     let s = mesh.springs();
-    let c = match which {
+    let c: CStepFn = match which {
         CStep::SemiImplicitEuler => c_semi_implicit_euler,
         CStep::PositionVerlet => c_position_verlet,
     };

@@ -3,6 +3,7 @@
 //! `reproduce` program).
 
 pub mod bake;
+pub mod c_ffi;
 pub mod c_step;
 pub mod experiments;
 pub mod golden;

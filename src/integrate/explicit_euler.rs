@@ -1,5 +1,5 @@
 use super::refined::Advance;
-use super::{begin, Integrator, StepReport};
+use super::{begin, StepReport};
 use crate::error::Error;
 use crate::lengths::SpringLengths;
 use crate::load::Load;
@@ -59,18 +59,7 @@ impl<const N: usize> Advance<N> for ExplicitEuler {
     }
 }
 
-impl<const N: usize> Integrator<N> for ExplicitEuler {
-    fn step(
-        &mut self,
-        mesh: &Mesh<'_>,
-        loads: &dyn Load,
-        state: &mut State<N>,
-        dt: f32,
-    ) -> Result<StepReport, Error> {
-        self.advance(mesh, loads, state, dt, SpringLengths::Exact)
-    }
-
-    fn safe_step(&self, mesh: &Mesh<'_>, state: &mut State<N>) -> Option<f32> {
-        crate::stability::bounds(mesh, state).explicit_euler_step()
-    }
-}
+super::refined::explicit_integrator!(
+    [const N: usize] ExplicitEuler,
+    |mesh, state| crate::stability::bounds(mesh, state).explicit_euler_step()
+);

@@ -1,5 +1,5 @@
 use super::refined::Advance;
-use super::{begin, Integrator, StepReport};
+use super::{begin, StepReport};
 use crate::error::Error;
 use crate::lengths::SpringLengths;
 use crate::load::Load;
@@ -65,18 +65,7 @@ impl<const N: usize> Advance<N> for PositionVerlet {
     }
 }
 
-impl<const N: usize> Integrator<N> for PositionVerlet {
-    fn step(
-        &mut self,
-        mesh: &Mesh<'_>,
-        loads: &dyn Load,
-        state: &mut State<N>,
-        dt: f32,
-    ) -> Result<StepReport, Error> {
-        self.advance(mesh, loads, state, dt, SpringLengths::Exact)
-    }
-
-    fn safe_step(&self, mesh: &Mesh<'_>, state: &mut State<N>) -> Option<f32> {
-        Some(crate::stability::bounds(mesh, state).symplectic_step())
-    }
-}
+super::refined::explicit_integrator!(
+    [const N: usize] PositionVerlet,
+    |mesh, state| Some(crate::stability::bounds(mesh, state).symplectic_step())
+);

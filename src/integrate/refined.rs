@@ -20,6 +20,34 @@ pub(crate) trait Advance<const N: usize> {
     ) -> Result<StepReport, Error>;
 }
 
+/// `Integrator` for an explicit integrator: a step is its [`Advance`] with exact lengths, and
+/// `$safe` its safe step, with the mesh and the state named as the closure names them.
+macro_rules! explicit_integrator {
+    ([$($gen:tt)*] $ty:ty, |$mesh:ident, $state:ident| $safe:expr) => {
+        impl<$($gen)*> $crate::integrate::Integrator<N> for $ty {
+            fn step(
+                &mut self,
+                mesh: &$crate::mesh::Mesh<'_>,
+                loads: &dyn $crate::load::Load,
+                state: &mut $crate::state::State<N>,
+                dt: f32,
+            ) -> Result<$crate::integrate::StepReport, $crate::error::Error> {
+                use $crate::integrate::refined::Advance;
+                self.advance(mesh, loads, state, dt, $crate::lengths::SpringLengths::Exact)
+            }
+
+            fn safe_step(
+                &self,
+                $mesh: &$crate::mesh::Mesh<'_>,
+                $state: &mut $crate::state::State<N>,
+            ) -> Option<f32> {
+                $safe
+            }
+        }
+    };
+}
+pub(crate) use explicit_integrator;
+
 /// The explicit integrators (explicit and semi-implicit Euler, Stormer and position Verlet):
 /// one force evaluation a step, whose spring lengths can come from kept inverse lengths.
 pub trait Explicit<const N: usize>: Integrator<N> {

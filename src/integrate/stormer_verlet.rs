@@ -1,5 +1,5 @@
 use super::refined::Advance;
-use super::{begin, Integrator, StepReport};
+use super::{begin, StepReport};
 use crate::error::Error;
 use crate::lengths::SpringLengths;
 use crate::load::Load;
@@ -132,21 +132,10 @@ impl<const N: usize> Advance<N> for StormerVerlet<N> {
     }
 }
 
-impl<const N: usize> Integrator<N> for StormerVerlet<N> {
-    fn step(
-        &mut self,
-        mesh: &Mesh<'_>,
-        loads: &dyn Load,
-        state: &mut State<N>,
-        dt: f32,
-    ) -> Result<StepReport, Error> {
-        self.advance(mesh, loads, state, dt, SpringLengths::Exact)
-    }
-
-    fn safe_step(&self, mesh: &Mesh<'_>, state: &mut State<N>) -> Option<f32> {
-        Some(crate::stability::bounds(mesh, state).symplectic_step())
-    }
-}
+super::refined::explicit_integrator!(
+    [const N: usize] StormerVerlet<N>,
+    |mesh, state| Some(crate::stability::bounds(mesh, state).symplectic_step())
+);
 
 crate::summary::summary!("StormerVerlet", impl[const N: usize] StormerVerlet<N>, |s| {
     history: s.revision.is_some(),

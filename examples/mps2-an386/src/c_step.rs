@@ -1,24 +1,13 @@
-//! The plain C step of `host-tests/c/step.c` (compiled by `build.rs` with arm-none-eabi-gcc
+//! The plain C steps of `host-tests/c/step.c` (compiled by `build.rs` with arm-none-eabi-gcc
 //! -O3), counted beside the kernel's: the same physics in the same order, without the kernel's
 //! checks.
 
-use springmesh::mesh::Mesh;
-use springmesh::{Spring, Vec3};
+#[path = "../../../host-tests/src/c_ffi.rs"]
+mod c_ffi;
 
-extern "C" {
-    fn c_semi_implicit_euler(
-        s: *const Spring,
-        springs: usize,
-        x: *mut Vec3,
-        v: *mut Vec3,
-        f: *mut Vec3,
-        m: *const f32,
-        w: *const f32,
-        nodes: usize,
-        g: Vec3,
-        dt: f32,
-    );
-}
+pub use c_ffi::{c_position_verlet, c_semi_implicit_euler, CStepFn};
+use springmesh::mesh::Mesh;
+use springmesh::Vec3;
 
 /// Positions (m), velocities (m/s) and forces (N) of up to `N` nodes, for the C step.
 pub struct Plain<const N: usize> {
@@ -36,9 +25,10 @@ impl<const N: usize> Plain<N> {
         }
     }
 
-    /// One semi-implicit Euler step in C of the first `mesh.node_count()` nodes, under no
-    /// loads; nothing when the mesh has more than `N` nodes.
-    pub fn semi_implicit_euler(&mut self, mesh: &Mesh<'_>, dt: f32) {
+    /// One step of `c` (`c_semi_implicit_euler` or `c_position_verlet`) of the first
+    /// `mesh.node_count()` nodes, under no loads; nothing when the mesh has more than `N`
+    /// nodes.
+    pub fn step(&mut self, c: CStepFn, mesh: &Mesh<'_>, dt: f32) {
         let n = mesh.node_count();
         if n > N {
             return;
@@ -47,7 +37,7 @@ impl<const N: usize> Plain<N> {
         // SAFETY: every array holds at least `n` elements, every spring's nodes are below `n`
         // (the mesh's invariant), and `Spring` and `Vec3` are `repr(C)` as the C declares.
         unsafe {
-            c_semi_implicit_euler(
+            c(
                 s.as_ptr(),
                 s.len(),
                 self.x.as_mut_ptr(),

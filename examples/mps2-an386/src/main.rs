@@ -288,63 +288,79 @@ fn instruction_report(t: &mut Timing) -> u32 {
     failures
 }
 
-/// Prints the instructions of one semi-implicit Euler step in plain C (`c_step`) on every
-/// timing mesh, counted as the kernel's are, after checking that 20 steps of it give the
-/// kernel's bits. Returns the number of failures.
+/// Prints the instructions of one semi-implicit Euler and one position Verlet step in plain C
+/// (`c_step`) on every timing mesh, counted as the kernel's are, after checking that 20 steps
+/// of each give the kernel's bits. Returns the number of failures.
 #[inline(never)]
 fn c_report(t: &mut Timing, plain: &mut c_step::Plain<{ BIG.node_count() }>) -> u32 {
-    use springmesh::SemiImplicitEuler;
+    use springmesh::{PositionVerlet, SemiImplicitEuler};
     let mut failures = 0u32;
-    for (m, mesh_name) in timing::NAMES.iter().enumerate() {
-        t.loads.clear_forces();
-        let built = timing::build(m, &mut t.buffer).and_then(|_| t.state.reset(&t.buffer.mesh()));
-        if built.is_err() {
-            failures += 1;
-            continue;
-        }
-        let view = t.buffer.mesh();
-        let n = view.node_count();
-        let dt = timing::dt(m);
-        let start = |plain: &mut c_step::Plain<{ BIG.node_count() }>,
-                     s: &State<{ BIG.node_count() }>| {
+    let steps: [(
+        &str,
+        c_step::CStepFn,
+        &mut dyn Integrator<{ BIG.node_count() }>,
+    ); 2] = [
+        (
+            "c_semi_implicit_euler",
+            c_step::c_semi_implicit_euler,
+            &mut SemiImplicitEuler,
+        ),
+        (
+            "c_position_verlet",
+            c_step::c_position_verlet,
+            &mut PositionVerlet,
+        ),
+    ];
+    for (name, c, kernel) in steps {
+        for (m, mesh_name) in timing::NAMES.iter().enumerate() {
+            t.loads.clear_forces();
+            let built =
+                timing::build(m, &mut t.buffer).and_then(|_| t.state.reset(&t.buffer.mesh()));
+            if built.is_err() {
+                failures += 1;
+                continue;
+            }
+            let view = t.buffer.mesh();
+            let n = view.node_count();
+            let dt = timing::dt(m);
             for ((x, v), (sx, sv)) in plain
                 .x
                 .iter_mut()
                 .zip(plain.v.iter_mut())
-                .zip(s.positions().iter().zip(s.velocities()))
+                .zip(t.state.positions().iter().zip(t.state.velocities()))
             {
                 *x = *sx;
                 *v = *sv;
             }
-        };
-        start(plain, &t.state);
-        for _ in 0..20 {
-            let _ = SemiImplicitEuler.step(&view, &t.loads, &mut t.state, dt);
-            plain.semi_implicit_euler(&view, dt);
-        }
-        let same = t.state.positions() == plain.x.get(..n).unwrap_or(&[])
-            && t.state.velocities() == plain.v.get(..n).unwrap_or(&[]);
-        if !same {
-            say!("c {} differs from the kernel", mesh_name);
-            failures += 1;
-        }
-        let mut counts = [0u32; 2];
-        for (count, warm) in counts.iter_mut().zip([3usize, 50]) {
-            for _ in 0..warm {
-                plain.semi_implicit_euler(&view, dt);
+            for _ in 0..20 {
+                let _ = kernel.step(&view, &t.loads, &mut t.state, dt);
+                plain.step(c, &view, dt);
             }
-            let start = now();
-            plain.semi_implicit_euler(&view, dt);
-            *count = instructions_since(start);
+            let same = t.state.positions() == plain.x.get(..n).unwrap_or(&[])
+                && t.state.velocities() == plain.v.get(..n).unwrap_or(&[]);
+            if !same {
+                say!("{} on {} differs from the kernel", name, mesh_name);
+                failures += 1;
+            }
+            let mut counts = [0u32; 2];
+            for (count, warm) in counts.iter_mut().zip([3usize, 50]) {
+                for _ in 0..warm {
+                    plain.step(c, &view, dt);
+                }
+                let start = now();
+                plain.step(c, &view, dt);
+                *count = instructions_since(start);
+            }
+            say!(
+                "instructions mesh {} nodes {} springs {} {} {} then {}",
+                mesh_name,
+                n,
+                view.spring_count(),
+                name,
+                counts[0],
+                counts[1]
+            );
         }
-        say!(
-            "instructions mesh {} nodes {} springs {} c_semi_implicit_euler {} then {}",
-            mesh_name,
-            n,
-            view.spring_count(),
-            counts[0],
-            counts[1]
-        );
     }
     failures
 }
