@@ -93,9 +93,10 @@ elf=target/thumbv7em-none-eabihf/release/springmesh-mps2-an386
   echo
   python3 fit.py target/instructions.txt --markdown
   echo
-  echo "\`c_semi_implicit_euler\` is the plain C step of \`host-tests/c/step.c\` (the host bench's), compiled by"
-  echo "arm-none-eabi-gcc -O3 for the M4F without contracted multiply-adds; the firmware checks that 20 of its"
-  echo "steps give the kernel's bits before counting it. \`*_refined\` are the steps with refined lengths"
+  echo "\`c_semi_implicit_euler\` and \`c_position_verlet\` are the plain C steps of \`host-tests/c/step.c\` (the"
+  echo "host bench's), compiled by arm-none-eabi-gcc -O3 for the M4F without contracted multiply-adds; the firmware"
+  echo "checks that 20 of their steps give the kernel's bits before counting them. PBD's and implicit Euler's work"
+  echo "also follows their tetrahedra and iterations, so a fit on springs and nodes alone describes them poorly. \`*_refined\` are the steps with refined lengths"
   echo "(\`integrate::Refined\`: no VSQRT or VDIV, written for cycles rather than instructions)."
   echo "Each step is counted twice, after 3 and after 53 steps:"
   echo "$out" | awk '/^instructions mesh/ {d=$9-$11; if (d<0) d=-d; if (d>m) m=d} END {printf "the two counts differ by at most %d instructions (SysTick resolves about 2), so the work does not depend on the state.\n", m}'
