@@ -1,8 +1,10 @@
 //! The spring loop: every spring-damper's force added into its two nodes, the innermost loop
 //! of every explicit step.
 //!
-//! Two implementations of the same arithmetic, bit for bit:
-//! - `portable`: Rust, for every other target;
+//! Three implementations of the same arithmetic, bit for bit:
+//! - `portable`: Rust, for every target but these two, and on x86-64 for the repulsive run and
+//!   the last few springs;
+//! - `x86` (x86-64): four springs at a time in SSE, the forces added in the springs' order;
 //! - `arm` (hard-float ARM only): Thumb-2 assembly, 49 instructions an ordinary spring on a
 //!   Cortex-M4F instead of about 100 (`examples/mps2-an386/report.sh` fits them under QEMU).
 
@@ -10,6 +12,8 @@
 mod arm;
 #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
 mod portable;
+#[cfg(target_arch = "x86_64")]
+mod x86;
 
 use crate::math::Vec3;
 use crate::mesh::Mesh;
@@ -28,6 +32,9 @@ pub(crate) fn accumulate(mesh: &Mesh<'_>, x: &[Vec3], v: &[Vec3], force: &mut [V
     #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
     {
         let (ordinary, repulsive) = mesh.spring_runs();
+        #[cfg(target_arch = "x86_64")]
+        x86::accumulate(ordinary, x, v, force);
+        #[cfg(not(target_arch = "x86_64"))]
         portable::accumulate::<false>(ordinary, x, v, force);
         portable::accumulate::<true>(repulsive, x, v, force);
     }
