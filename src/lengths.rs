@@ -62,6 +62,7 @@ pub const SOFTENING: f32 = 1.0e-24;
 /// ```
 #[derive(Clone)]
 pub struct InverseLengths<const S: usize> {
+    /// Inverse lengths (1/m), one a spring in the mesh's order.
     inv: [f32; S],
     /// The state's revision and placement, and the mesh's revision, after the last step
     /// that kept them; `None` before the first.

@@ -143,6 +143,19 @@ impl<const N: usize, const S: usize, const T: usize> Default for Scenario<N, S, 
 }
 
 impl<const N: usize, const S: usize, const T: usize> Scenario<N, S, T> {
+    /// Steps the mesh built in the buffer by integrator `method` at `dt` (s), [`STEPS`] times
+    /// from the state as set up, and returns the state hash.
+    pub fn run(&mut self, method: usize, dt: f32) -> Result<u64, Error> {
+        let mesh = self.buffer.mesh();
+        run(
+            &mesh,
+            &self.loads,
+            &mut self.state,
+            self.suite.get(method),
+            dt,
+        )
+    }
+
     /// Empty storage.
     pub const fn new() -> Self {
         Scenario {
@@ -270,27 +283,13 @@ pub fn lobe(sc: &mut LobeScenario, method: usize) -> Result<u64, Error> {
 /// The square scenario's hash under `method`.
 pub fn square(sc: &mut SquareScenario, method: usize) -> Result<u64, Error> {
     square_setup(sc)?;
-    let mesh = sc.buffer.mesh();
-    run(
-        &mesh,
-        &sc.loads,
-        &mut sc.state,
-        sc.suite.get(method),
-        SQUARE_DT,
-    )
+    sc.run(method, SQUARE_DT)
 }
 
 /// The tetrahedral scenario's hash under `method`.
 pub fn tet(sc: &mut TetScenario, method: usize) -> Result<u64, Error> {
     tet_setup(sc)?;
-    let mesh = sc.buffer.mesh();
-    run(
-        &mesh,
-        &sc.loads,
-        &mut sc.state,
-        sc.suite.get(method),
-        TET_DT,
-    )
+    sc.run(method, TET_DT)
 }
 
 /// The contact scenario's storage: two rows of 8 nodes.
@@ -343,12 +342,5 @@ pub fn contact_setup(sc: &mut ContactScenario) -> Result<(), Error> {
 /// The contact scenario's hash under `method`.
 pub fn contact(sc: &mut ContactScenario, method: usize) -> Result<u64, Error> {
     contact_setup(sc)?;
-    let mesh = sc.buffer.mesh();
-    run(
-        &mesh,
-        &sc.loads,
-        &mut sc.state,
-        sc.suite.get(method),
-        CONTACT_DT,
-    )
+    sc.run(method, CONTACT_DT)
 }
