@@ -92,6 +92,47 @@ impl<const S: usize> InverseLengths<S> {
         self.stamp = None;
     }
 
+    /// Sets the inverse lengths exactly for `state` on `mesh` now (a square root and a
+    /// division a spring), so that the next step does only its fixed refinement: a firmware
+    /// calls it before its timer starts, where the first step would otherwise run long.
+    /// `CapacityExceeded(Springs)` when the mesh has more springs than `S`, `StateMismatch`
+    /// when the state was reset for another mesh; nothing changes then.
+    ///
+    /// ```
+    /// use springmesh::lengths::InverseLengths;
+    /// use springmesh::mesh::MeshBuffer;
+    /// use springmesh::{Error, State, Vec3};
+    /// let mut b: MeshBuffer<2, 1> = MeshBuffer::new();
+    /// b.add_node(Vec3::ZERO, 0.01)?;
+    /// b.add_node(Vec3::new(0.01, 0.0, 0.0), 0.01)?;
+    /// b.add_spring(0, 1, 40.0, 0.0)?;
+    /// let mut state: State<2> = State::new();
+    /// state.reset(&b.mesh())?;
+    /// let mut lengths: InverseLengths<1> = InverseLengths::new();
+    /// lengths.prepare(&b.mesh(), &state)?;
+    /// let mut none: InverseLengths<0> = InverseLengths::new();
+    /// assert!(none.prepare(&b.mesh(), &state).is_err());
+    /// let other: State<2> = State::new();
+    /// assert_eq!(lengths.prepare(&b.mesh(), &other), Err(Error::StateMismatch));
+    /// # Ok::<(), springmesh::Error>(())
+    /// ```
+    pub fn prepare<const N: usize>(
+        &mut self,
+        mesh: &Mesh<'_>,
+        state: &State<N>,
+    ) -> Result<(), Error> {
+        if state.node_count() != mesh.node_count() {
+            return Err(Error::StateMismatch);
+        }
+        let inv = self
+            .inv
+            .get_mut(..mesh.spring_count())
+            .ok_or(Error::CapacityExceeded(Capacity::Springs))?;
+        set_exactly(inv, mesh, state.positions());
+        self.kept(mesh, state);
+        Ok(())
+    }
+
     /// The lengths for a step of `state` on `mesh`, or `CapacityExceeded(Springs)` when the
     /// mesh has more springs than `S`.
     pub(crate) fn for_step<const N: usize>(

@@ -10,12 +10,35 @@ use std::fmt::Write;
 /// Capacity of the host model the baker builds in (nodes, springs, tetrahedra).
 pub type BakeModel = Model<8192, 65_536, 32_768>;
 
+/// Which nodes a bake pins: those whose x (m) is below `x_below` or whose z (m) is below
+/// `z_below` (an organ held at one end, or lying in a cradle).
+#[derive(Clone, Copy, Debug)]
+pub struct Pins {
+    /// Pin below this x (m); `-inf` for none.
+    pub x_below: f32,
+    /// Pin below this z (m); `-inf` for none.
+    pub z_below: f32,
+}
+
+impl Pins {
+    /// No node pinned.
+    pub const NONE: Pins = Pins {
+        x_below: f32::NEG_INFINITY,
+        z_below: f32::NEG_INFINITY,
+    };
+
+    /// Whether a node at rest position `p` (m) is pinned.
+    pub fn holds(&self, p: springmesh::Vec3) -> bool {
+        p.x < self.x_below || p.z < self.z_below
+    }
+}
+
 /// Builds `mesh` with `material` at run time, the way the firmware would without baking, and
-/// pins every node whose x is below `pin_x_below` (m).
+/// pins the nodes `pins` names.
 pub fn build(
     mesh: &Imported,
     material: &Material,
-    pin_x_below: f32,
+    pins: Pins,
 ) -> Result<Box<BakeModel>, springmesh::Error> {
     let mut m: Box<BakeModel> = Box::new(Model::new());
     let tables = TetMesh {
@@ -28,7 +51,7 @@ pub fn build(
         .index(&mut storage)?
         .build(material, &mut *m.edit())?;
     let pins: Vec<u16> = (0..m.node_count() as u16)
-        .filter(|&i| m.rest_positions()[i as usize].x < pin_x_below)
+        .filter(|&i| pins.holds(m.rest_positions()[i as usize]))
         .collect();
     m.pin_all(&pins)?;
     Ok(m)

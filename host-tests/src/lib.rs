@@ -7,6 +7,7 @@ pub mod c_ffi;
 pub mod c_step;
 pub mod experiments;
 pub mod golden;
+pub mod haptic;
 pub mod import;
 pub mod reference;
 pub mod report;

@@ -7,6 +7,7 @@
 use springmesh_host_tests::golden::{
     self, ContactScenario, LobeScenario, SquareScenario, TetScenario, METHODS,
 };
+use springmesh_host_tests::haptic::{self, Haptic};
 
 fn checked_in() -> Vec<(String, String, String)> {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/golden/hashes.txt");
@@ -24,7 +25,7 @@ fn checked_in() -> Vec<(String, String, String)> {
 #[test]
 fn golden_hashes_match_bit_for_bit() {
     let want = checked_in();
-    assert_eq!(want.len(), 4 * METHODS.len());
+    assert_eq!(want.len(), 4 * METHODS.len() + haptic::METHODS.len());
     // Each run must reproduce its line, and must have moved the mesh (a hash of a state at
     // rest would prove nothing about the integrator).
     let check = |scenario: &str, name: &str, hash: u64, moved: f32, at_least: f32| {
@@ -72,6 +73,51 @@ fn golden_hashes_match_bit_for_bit() {
             1.0e-9,
         );
     }
+    let mut h: Box<Haptic> = Box::default();
+    let mesh = haptic::lobe_coarse::MESH.mesh().unwrap();
+    for (k, name) in haptic::METHODS.iter().enumerate() {
+        let hash = haptic::run(&mut h, k).unwrap();
+        // The run ends 4 mm into a press: the top is pushed in by millimetres.
+        check(
+            "haptic",
+            name,
+            hash,
+            h.state.max_displacement(&mesh),
+            1.0e-3,
+        );
+    }
+}
+
+/// The haptic scenario is the loop it claims: every tick's touch and step succeed, the probe
+/// pushes (a device force at the deepest press, none clear of the surface), the
+/// force stays within its limit, and the refined lengths follow the exact run's motion.
+#[test]
+fn haptic_scenario_presses_the_lobe() {
+    let mesh = haptic::lobe_coarse::MESH.mesh().unwrap();
+    let mut tops = [0.0f32; 2];
+    for (method, top) in tops.iter_mut().enumerate() {
+        let mut h: Box<Haptic> = Box::default();
+        h.set_up(&mesh, method).unwrap();
+        let (mut deepest, mut clear) = (0.0f32, 0.0f32);
+        for k in 0..haptic::TICKS {
+            let f = h.touch(&mesh, k).unwrap().length();
+            assert!(f <= 5.0, "tick {k}: {f} N");
+            match k % haptic::PRESS_TICKS {
+                16 => deepest = deepest.max(f),
+                0 => clear = clear.max(f),
+                _ => {}
+            }
+            h.step(&mesh).unwrap();
+        }
+        *top = h.state.max_displacement(&mesh);
+        let name = haptic::METHODS[method];
+        println!("{name}: deepest press {deepest} N, clear of it {clear} N, moved {top} m");
+        assert!(deepest > 0.04, "{name} deepest press {deepest} N");
+        assert!(clear < 0.02 * deepest, "{name} clear {clear} N");
+    }
+    // Within 5%: over a thousand steps the probe's contact set switches at slightly other
+    // ticks, so the runs part by more than one step's force difference (1e-5, --test refined).
+    assert!((tops[0] - tops[1]).abs() < 0.05 * tops[0], "{tops:?}");
 }
 
 #[test]

@@ -63,7 +63,7 @@ fn import_sample_counts_volume_and_mass_match_independent_values() {
     assert_eq!(mesh.nodes.len(), data_lines("lobe.1.node"));
     assert_eq!(mesh.tetrahedra.len(), data_lines("lobe.1.ele"));
     assert_eq!((mesh.nodes.len(), mesh.tetrahedra.len()), (840, 3243));
-    let m = bake::build(&mesh, &Material::LIVER, f32::NEG_INFINITY).unwrap();
+    let m = bake::build(&mesh, &Material::LIVER, bake::Pins::NONE).unwrap();
     let volume: f64 = m.tetrahedra().iter().map(|t| t.rest_volume() as f64).sum();
     let want = surface_volume();
     println!(
@@ -460,11 +460,52 @@ mod bit_for_bit {
         );
     }
 
+    /// The coarse lobe of the haptic scenario, rebaked from its TetGen files with the rule in
+    /// its first line, gives the committed tables.
+    #[test]
+    fn import_coarse_baked_file_is_what_the_baker_writes_now() {
+        let committed = std::fs::read_to_string(data("lobe_coarse_baked.rs")).unwrap();
+        let mesh = import::read_tetgen(
+            &data("lobe_coarse.1.node"),
+            &data("lobe_coarse.1.ele"),
+            Limits::default(),
+        )
+        .unwrap();
+        let pins = bake::Pins {
+            z_below: -0.008,
+            ..bake::Pins::NONE
+        };
+        let model = bake::build(
+            &import::reverse_cuthill_mckee(&mesh),
+            &Material::LIVER,
+            pins,
+        );
+        let fresh = bake::source(&model.unwrap(), "");
+        let tables = |s: &str| {
+            s.lines()
+                .filter(|l| !l.starts_with("//"))
+                .collect::<Vec<_>>()
+                .join("\n")
+        };
+        assert!(committed
+            .lines()
+            .next()
+            .unwrap()
+            .contains("--pin-z-below -0.008 "));
+        assert!(
+            tables(&committed) == tables(&fresh),
+            "host-tests/data/lobe_coarse_baked.rs is stale: rerun the bake command in its first line"
+        );
+    }
+
     fn runtime_as_bake_model() -> Box<bake::BakeModel> {
         bake::build(
             &import::reverse_cuthill_mckee(&sample()),
             &Material::LIVER,
-            -0.02,
+            bake::Pins {
+                x_below: -0.02,
+                ..bake::Pins::NONE
+            },
         )
         .unwrap()
     }

@@ -3,9 +3,9 @@
 //! ```text
 //! cargo run -q --release -p springmesh-host-tests --bin bake -- \
 //!     (--tetgen BASE | --gmsh FILE.msh) --material liver|gallbladder|E,RHO \
-//!     [--pin-x-below X] [--no-reorder] --out FILE.rs
+//!     [--pin-x-below X] [--pin-z-below Z] [--no-reorder] --out FILE.rs
 //! ```
-//! `BASE` names `BASE.node` and `BASE.ele`; `E` in Pa, `RHO` in kg/m^3, `X` in m. Prints the
+//! `BASE` names `BASE.node` and `BASE.ele`; `E` in Pa, `RHO` in kg/m^3, `X` and `Z` in m. Prints the
 //! counts, the bandwidth and the host step time before and after reordering, and the size of
 //! each table in flash.
 
@@ -37,6 +37,9 @@ struct Args {
     /// Pin every node whose x (m) is below this.
     #[arg(long, value_name = "X", allow_negative_numbers = true, default_value_t = f32::NEG_INFINITY)]
     pin_x_below: f32,
+    /// Pin every node whose z (m) is below this.
+    #[arg(long, value_name = "Z", allow_negative_numbers = true, default_value_t = f32::NEG_INFINITY)]
+    pin_z_below: f32,
     /// Keep the file's node order (no reverse Cuthill-McKee).
     #[arg(long)]
     no_reorder: bool,
@@ -91,10 +94,24 @@ fn step_time(m: &bake::BakeModel) -> f64 {
     times[2]
 }
 
+/// The pin rule as the provenance line states it: `x < X m`, `z < Z m` or both.
+fn pinned_rule(p: bake::Pins) -> String {
+    let z = format!("z < {} m", p.z_below);
+    match (p.x_below.is_finite(), p.z_below.is_finite()) {
+        (false, true) => z,
+        (true, true) => format!("x < {} m or {z}", p.x_below),
+        _ => format!("x < {} m", p.x_below),
+    }
+}
+
 fn main() {
     let raw: Vec<String> = std::env::args().skip(1).collect();
     let args = Args::parse();
-    let (material, pin_x, out) = (args.material, args.pin_x_below, args.out);
+    let (material, out) = (args.material, args.out);
+    let pins = bake::Pins {
+        x_below: args.pin_x_below,
+        z_below: args.pin_z_below,
+    };
     let (mesh, source): (Imported, String) = match (&args.tetgen, &args.gmsh) {
         (Some(base), _) => {
             let (n, e) = (
@@ -119,16 +136,17 @@ fn main() {
         mesh.clone()
     };
     let before =
-        bake::build(&mesh, &material, pin_x).unwrap_or_else(|e| fail(format!("build failed: {e}")));
-    let model = bake::build(&reordered, &material, pin_x)
+        bake::build(&mesh, &material, pins).unwrap_or_else(|e| fail(format!("build failed: {e}")));
+    let model = bake::build(&reordered, &material, pins)
         .unwrap_or_else(|e| fail(format!("build failed: {e}")));
     let provenance = format!(
-        "Baked by `cargo run -q --release -p springmesh-host-tests --bin bake -- {}`: do not edit.\nSource: {source}; {} nodes, {} tetrahedra ({} reoriented on import), {}.\nMaterial: {material:?}; nodes with x < {pin_x} m pinned.",
+        "Baked by `cargo run -q --release -p springmesh-host-tests --bin bake -- {}`: do not edit.\nSource: {source}; {} nodes, {} tetrahedra ({} reoriented on import), {}.\nMaterial: {material:?}; nodes with {} pinned.",
         raw.join(" "),
         mesh.nodes.len(),
         mesh.tetrahedra.len(),
         mesh.reoriented.len(),
         if reorder { "reordered by reverse Cuthill-McKee" } else { "in file order" },
+        pinned_rule(pins),
     );
     std::fs::write(&out, bake::source(&model, &provenance))
         .unwrap_or_else(|e| fail(format!("{}: {e}", out.display())));

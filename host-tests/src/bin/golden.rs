@@ -7,6 +7,7 @@
 use springmesh_host_tests::golden::{
     self, ContactScenario, LobeScenario, SquareScenario, TetScenario, METHODS,
 };
+use springmesh_host_tests::haptic::{self, Haptic};
 
 fn main() {
     let mut sq: Box<SquareScenario> = Box::default();
@@ -28,5 +29,10 @@ fn main() {
     for (k, name) in METHODS.iter().enumerate() {
         let h = golden::contact(&mut contact, k).expect("contact scenario failed");
         println!("hash contact {name} {h:016x}");
+    }
+    let mut h: Box<Haptic> = Box::default();
+    for (k, name) in haptic::METHODS.iter().enumerate() {
+        let hash = haptic::run(&mut h, k).expect("haptic scenario failed");
+        println!("hash haptic {name} {hash:016x}");
     }
 }

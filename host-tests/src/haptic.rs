@@ -1,0 +1,131 @@
+//! The haptic golden scenario, shared word for word by the host test and the STM32F405
+//! firmware (`examples/stm32f405` includes this file by path, and steps it from its 1 kHz
+//! timer interrupt): the coarse baked lobe, read from its tables in flash, pressed 8 mm deep
+//! at its top by a probe on a scripted path, one probe tick and one mesh step a millisecond,
+//! for [`TICKS`] ticks. Core only: no `std`, no allocation.
+//!
+//! The coarse lobe (139 nodes, 746 springs; `host-tests/data/make_lobe.py` says how it was
+//! meshed) is sized for that loop. Its stability bound (`stability::bounds`) allows position
+//! Verlet steps up to 1.5 ms, where the 840-node sample lobe's allows 0.28 ms; and a step of it
+//! is a fraction of the 168,000 cycles a millisecond at 168 MHz, where the sample's takes
+//! three milliseconds (the README's cycle table).
+
+use springmesh::integrate::Refined;
+use springmesh::mesh::Mesh;
+use springmesh::{
+    stability, Error, Integrator, Loads, PositionVerlet, Probe, ProbeSettings, State, Tool, Vec3,
+};
+
+/// The coarse lobe (TetGen, liver, baked by the `bake` command; nodes with x < -2 cm pinned).
+#[path = "../data/lobe_coarse_baked.rs"]
+pub mod lobe_coarse;
+
+/// Ticks a run.
+pub const TICKS: u32 = 1000;
+/// The tick and the mesh step (s): 1 kHz.
+pub const DT: f32 = 1.0e-3;
+/// The integrators of the haptic loop, by name (rows `hash haptic NAME` of the golden file).
+pub const METHODS: [&str; 2] = ["position_verlet", "position_verlet_refined"];
+/// Nodes the probe can couple at once.
+pub const COUPLED: usize = 16;
+/// The tool's radius (m).
+pub const TOOL_RADIUS: f32 = 0.004;
+/// Deepest press below the lobe's top (m).
+pub const DEPTH: f32 = 0.008;
+/// Ticks of one press, in and out: 32 ms, so 0.5 m/s.
+pub const PRESS_TICKS: u32 = 32;
+/// The lobe's top, where its surface meets the z axis (m).
+const TOP: f32 = 0.016;
+
+/// A haptic loop's storage, built in place (a `static` in the firmware): the state, gravity,
+/// the probe and the two integrators (the mesh stays in its tables).
+pub struct Haptic {
+    /// The state.
+    pub state: State<{ lobe_coarse::NODES }>,
+    /// Gravity.
+    pub loads: Loads<0>,
+    /// The probe.
+    pub probe: Probe<COUPLED>,
+    verlet: PositionVerlet,
+    refined: Refined<PositionVerlet, { lobe_coarse::SPRINGS }>,
+    method: usize,
+}
+
+impl Default for Haptic {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Haptic {
+    /// Empty storage.
+    pub const fn new() -> Self {
+        Haptic {
+            state: State::new(),
+            loads: Loads::new(),
+            probe: Probe::new(),
+            verlet: PositionVerlet,
+            refined: Refined::new(PositionVerlet),
+            method: 0,
+        }
+    }
+
+    /// Sets the lobe at rest under gravity, couples the probe at half the stiffest stable
+    /// coupling, and readies integrator `method` (an index into [`METHODS`]): the refined
+    /// lengths are set exactly here, so that every tick does the same work.
+    pub fn set_up(&mut self, mesh: &Mesh<'_>, method: usize) -> Result<(), Error> {
+        self.method = method;
+        self.state.reset(mesh)?;
+        self.loads.set_gravity(Vec3::new(0.0, 0.0, -9.81))?;
+        let k = stability::max_coupling_stiffness(mesh, &mut self.state, DT, 0.01);
+        let settings = ProbeSettings {
+            stiffness: 0.5 * k,
+            damping: 0.01,
+            max_force: 5.0,
+            max_slew: 0.5,
+            dt: DT,
+            device_dt: DT,
+        };
+        self.probe = Probe::new();
+        self.probe.configure(settings, mesh, &mut self.state)?;
+        self.refined.lengths.prepare(mesh, &self.state)
+    }
+
+    /// The tool at tick `k`: above the top, down [`DEPTH`] into it and back up at 0.5 m/s.
+    pub fn tool(k: u32) -> Tool {
+        let phase = (k % PRESS_TICKS) as f32 / PRESS_TICKS as f32;
+        let depth = 2.0 * DEPTH * if phase < 0.5 { phase } else { 1.0 - phase };
+        Tool {
+            position: Vec3::new(0.0, 0.0, TOP + TOOL_RADIUS - depth),
+            radius: TOOL_RADIUS,
+        }
+    }
+
+    /// The probe's tick `k`: couples the tool to the mesh and returns the device force (N).
+    pub fn touch(&mut self, mesh: &Mesh<'_>, k: u32) -> Result<Vec3, Error> {
+        self.probe.tick(mesh, &self.state, Self::tool(k))
+    }
+
+    /// One mesh step of [`DT`] under gravity and the probe's forces.
+    pub fn step(&mut self, mesh: &Mesh<'_>) -> Result<(), Error> {
+        let loads = (&self.loads, &self.probe);
+        let integrator: &mut dyn Integrator<{ lobe_coarse::NODES }> = match self.method {
+            0 => &mut self.verlet,
+            _ => &mut self.refined,
+        };
+        integrator
+            .step(mesh, &loads, &mut self.state, DT)
+            .map(|_| ())
+    }
+}
+
+/// The haptic scenario's hash under `method`: [`TICKS`] ticks of touch and step from rest.
+pub fn run(h: &mut Haptic, method: usize) -> Result<u64, Error> {
+    let mesh = lobe_coarse::MESH.mesh()?;
+    h.set_up(&mesh, method)?;
+    for k in 0..TICKS {
+        h.touch(&mesh, k)?;
+        h.step(&mesh)?;
+    }
+    Ok(crate::golden::hash(&h.state))
+}
