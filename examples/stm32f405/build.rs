@@ -1,4 +1,5 @@
-//! Puts memory.x where cortex-m-rt's link.x finds it.
+//! Puts memory.x where cortex-m-rt's link.x finds it; with the `defmt` feature, links
+//! defmt's section script too.
 use std::{env, fs, path::PathBuf};
 
 fn main() {
@@ -7,4 +8,7 @@ fn main() {
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rerun-if-changed=memory.x");
     println!("cargo:rerun-if-changed=build.rs");
+    if env::var_os("CARGO_FEATURE_DEFMT").is_some() {
+        println!("cargo:rustc-link-arg=-Tdefmt.x");
+    }
 }

@@ -1,21 +1,38 @@
 #!/usr/bin/env bash
 # The STM32F405 firmware under QEMU's netduinoplus2, run by .ci/run: its hashes equal the
-# host's rows for the same scenarios, the 1 kHz haptic loop ran every tick on time, and the
-# image fits the chip (the link fails otherwise; the figures are printed).
+# host's rows for the same scenarios, both haptic loops ran every tick on time without an
+# error, the image fits the chip with its peak stack (the link fails if the statics alone do
+# not), and the defmt build links and runs to the same verdict.
 set -euo pipefail
 cd "$(dirname "$0")"
 golden=../../host-tests/golden/hashes.txt
+elf=target/thumbv7em-none-eabihf/release/springmesh-stm32f405
+
+# .text + .rodata + .data (flash) and .data + .bss (RAM) of the ELF, in bytes.
+sizes() {
+  arm-none-eabi-size -A "$elf" |
+    awk '$1==".text"{t=$2} $1==".rodata"{r=$2} $1==".data"{d=$2} $1==".bss"{b=$2} END{print t + r + d, d + b}'
+}
 
 cargo build -q --release
 out=$(timeout 600 cargo run -q --release | tr -d '\r')
 echo "$out" | grep -v '^hash '
 echo "$out" | grep -q '^done, 0 failures$'
-echo "$out" | grep -q ' 0 late, 0 errors'
-if ! diff <(echo "$out" | grep '^hash ') <(grep -E '^hash (square|tet|contact) ' "$golden"); then
+[ "$(echo "$out" | grep -c ': 139 nodes 746 springs, 1000 ticks at 1 kHz, 0 late, 0 errors, ')" = 2 ] || {
+  echo "a haptic loop ran late, failed or short" >&2
+  exit 1
+}
+if ! diff <(echo "$out" | grep '^hash ') <(grep -E '^hash (square|tet|contact|haptic) ' "$golden"); then
   echo "STM32F405 hashes differ from $golden" >&2
   exit 1
 fi
 echo "STM32F405 hashes equal the host's ($(echo "$out" | grep -c '^hash ') rows)"
-read -r text rodata data bss < <(arm-none-eabi-size -A target/thumbv7em-none-eabihf/release/springmesh-stm32f405 |
-  awk '$1==".text"{t=$2} $1==".rodata"{r=$2} $1==".data"{d=$2} $1==".bss"{b=$2} END{print t, r, d, b}')
-echo "flash $((text + rodata + data)) B of 1048576, RAM $((data + bss)) B of 131072 (statics; the stack takes the rest)"
+read -r flash statics < <(sizes)
+stack=$(echo "$out" | sed -n 's/.*peak stack \([0-9]*\) B$/\1/p' | sort -n | tail -1)
+echo "flash $flash B of 1048576; RAM $statics B of statics + $stack B of peak stack = $((statics + stack)) B of 131072"
+[ $((statics + stack)) -le 131072 ] || { echo "statics and stack exceed the chip's 128 KiB" >&2; exit 1; }
+
+cargo build -q --release --features defmt
+read -r flash statics < <(sizes)
+timeout 600 cargo run -q --release --features defmt > /dev/null
+echo "defmt build (RTT; its log needs a probe): runs to 0 failures, flash $flash B, statics $statics B"

@@ -251,13 +251,7 @@ fn instruction_report(t: &mut Timing) -> u32 {
     let mut failures = 0u32;
     for (m, mesh_name) in timing::NAMES.iter().enumerate() {
         for (k, name) in golden::METHODS.iter().enumerate() {
-            t.loads.clear_forces();
-            let built = timing::build(m, &mut t.buffer).and_then(|node| {
-                t.loads
-                    .set_force(node, Vec3::new(0.0, -0.1, 0.0))
-                    .and(t.state.reset(&t.buffer.mesh()))
-            });
-            if built.is_err() {
+            if timing::set_up(m, t).is_err() {
                 failures += 1;
                 continue;
             }

@@ -2,6 +2,7 @@
 //! per-spring and per-node costs can be told apart by a fit (their springs per node run from
 //! 1.0 to 5.3).
 
+use crate::golden::Scenario;
 use crate::timing_mesh::mesh;
 use springmesh::mesh::{MeshBuffer, Split, TetBox};
 use springmesh::{Error, Material, Vec3};
@@ -73,4 +74,16 @@ pub fn build<const N: usize, const S: usize, const T: usize>(
                 .ok_or(Error::IndexOutOfRange)
         }
     }
+}
+
+/// Sets `sc` up on timing mesh `k`: the mesh built, 0.1 N pushing its far node down, the
+/// state at rest on it. Every count of a timing step starts here.
+pub fn set_up<const N: usize, const S: usize, const T: usize>(
+    k: usize,
+    sc: &mut Scenario<N, S, T>,
+) -> Result<(), Error> {
+    sc.loads.clear_forces();
+    let node = build(k, &mut sc.buffer)?;
+    sc.loads.set_force(node, Vec3::new(0.0, -0.1, 0.0))?;
+    sc.state.reset(&sc.buffer.mesh())
 }

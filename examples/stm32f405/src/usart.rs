@@ -1,30 +1,50 @@
-//! USART1 of the STM32F405, transmit only, polled: where a board prints. Under QEMU's
-//! netduinoplus2 it is the serial port `-nographic` puts on stdio.
+//! USART1 of the STM32F405, transmit only, polled, 115,200 baud on PA9 (alternate function
+//! 7): where a board prints. Under QEMU's netduinoplus2 it is the serial port `-nographic`
+//! puts on stdio (QEMU models no RCC or GPIO: those writes are ignored there).
 
 use core::fmt;
+use core::ptr::{read_volatile, write_volatile};
 
 const BASE: usize = 0x4001_1000;
 const SR: usize = BASE;
 const DR: usize = BASE + 0x04;
+const BRR: usize = BASE + 0x08;
 const CR1: usize = BASE + 0x0c;
-/// RCC_APB2ENR: the USART1 clock (bit 4). QEMU does not model the RCC; the write is harmless.
+/// RCC_AHB1ENR: GPIOA's clock (bit 0).
+const RCC_AHB1ENR: usize = 0x4002_3830;
+/// RCC_APB2ENR: USART1's clock (bit 4).
 const RCC_APB2ENR: usize = 0x4002_3844;
+const GPIOA_MODER: usize = 0x4002_0000;
+const GPIOA_AFRH: usize = 0x4002_0024;
+/// Bits per second.
+pub const BAUD: u32 = 115_200;
+/// Reads of TXE before a byte is dropped: at 115,200 baud a byte takes 87 us, a few thousand
+/// reads; a transmitter that never frees its register must not stop the firmware.
+const TXE_POLLS: u32 = 100_000;
+
+fn modify(addr: usize, clear: u32, set: u32) {
+    // SAFETY: RCC, GPIOA and USART1 registers of the STM32F405's memory map, written only by
+    // `Usart1::new`, before any other use of them.
+    #[allow(unsafe_code)]
+    unsafe {
+        let v = read_volatile(addr as *const u32);
+        write_volatile(addr as *mut u32, (v & !clear) | set);
+    }
+}
 
 /// The transmitter, enabled by [`Usart1::new`].
 pub struct Usart1;
 
 impl Usart1 {
-    /// Clocks and enables the transmitter (UE, TE) at the reset divider (on the chip, set BRR
-    /// for the clock in use; QEMU ignores it).
-    pub fn new() -> Self {
-        // SAFETY: the RCC and USART1 registers of the STM32F405's memory map, written once
-        // here, before any other use of them.
-        #[allow(unsafe_code)]
-        unsafe {
-            let en = core::ptr::read_volatile(RCC_APB2ENR as *const u32);
-            core::ptr::write_volatile(RCC_APB2ENR as *mut u32, en | (1 << 4));
-            core::ptr::write_volatile(CR1 as *mut u32, (1 << 13) | (1 << 3));
-        }
+    /// Clocks GPIOA and USART1, gives PA9 to the USART, and enables the transmitter at
+    /// [`BAUD`] for an APB2 clock of `apb2` Hz (16x oversampling: BRR = apb2 / baud).
+    pub fn new(apb2: u32) -> Self {
+        modify(RCC_AHB1ENR, 0, 1);
+        modify(RCC_APB2ENR, 0, 1 << 4);
+        modify(GPIOA_MODER, 0b11 << 18, 0b10 << 18);
+        modify(GPIOA_AFRH, 0xf << 4, 7 << 4);
+        modify(BRR, 0xffff, (apb2 + BAUD / 2) / BAUD);
+        modify(CR1, 0, (1 << 13) | (1 << 3));
         Usart1
     }
 
@@ -33,8 +53,9 @@ impl Usart1 {
         // free for the next byte.
         #[allow(unsafe_code)]
         unsafe {
-            while core::ptr::read_volatile(SR as *const u32) & (1 << 7) == 0 {}
-            core::ptr::write_volatile(DR as *mut u32, b as u32);
+            if (0..TXE_POLLS).any(|_| read_volatile(SR as *const u32) & (1 << 7) != 0) {
+                write_volatile(DR as *mut u32, b as u32);
+            }
         }
     }
 }

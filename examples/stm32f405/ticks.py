@@ -1,0 +1,68 @@
+#!/usr/bin/env python3
+"""Instructions and estimated Cortex-M4F cycles of every haptic tick, from a QEMU run with the
+instruction-counting plugin on the markers `tick_begin`, `tick_end` and `step_begin` (in that
+order of mark= arguments):
+
+    python3 ticks.py ELF HITS [--markdown]
+
+The ticks come in the firmware's order: haptic.rs's TICKS a method, METHODS in order. Cycles
+follow the model of examples/mps2-an386/cycles.py (its header states it): each spring and node
+at its loop's modelled cost, the rest of the tick at 2 cycles an instruction."""
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mps2-an386"))
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mps-cores"))
+import cycles  # noqa: E402
+import pair  # noqa: E402
+
+METHODS = ["position_verlet", "position_verlet_refined"]
+TICKS = 1000
+NODES, SPRINGS = 139, 746
+BUDGET = 168_000
+
+
+def ticks(path):
+    """(tick, step) instructions of every tick: begin to end, and step_begin to end."""
+    out, start, step = [], None, None
+    for marker, n in pair.hits(path):
+        if marker == 0:
+            start = n
+        elif marker == 2:
+            step = n
+        elif start is not None and step is not None:
+            out.append((n - start, n - step))
+            start, step = None, None
+    return out
+
+
+def main():
+    elf, hits = sys.argv[1], sys.argv[2]
+    costs = cycles.loop_costs(elf)
+    counts = ticks(hits)
+    if len(counts) != TICKS * len(METHODS):
+        sys.exit(f"{len(counts)} ticks counted, {TICKS * len(METHODS)} expected")
+    rows = []
+    for k, name in enumerate(METHODS):
+        part = [t for t, _ in counts[k * TICKS:(k + 1) * TICKS]]
+        steps = sorted({s for _, s in counts[k * TICKS:(k + 1) * TICKS]})
+        spring, nodes = cycles.STEPS[name]
+        i_loops = SPRINGS * costs[spring][0] + NODES * sum(costs[n][0] for n in nodes)
+        c_loops = SPRINGS * costs[spring][1] + NODES * sum(costs[n][1] for n in nodes)
+        worst = max(part)
+        est = c_loops + 2 * (worst - i_loops)
+        rows.append((name, min(part), worst, est, steps))
+    if "--markdown" in sys.argv:
+        print(f"| haptic tick ({NODES} nodes, {SPRINGS} springs) | instructions a step (every one of {TICKS}) "
+              f"| instructions a tick (fewest, most) | cycles, worst tick (model) | of 1 ms at 168 MHz |")
+        print("|---|---:|---:|---:|---:|")
+        for name, lo, hi, est, steps in rows:
+            st = " or ".join(f"{s:,}" for s in steps)
+            print(f"| {name} | {st} | {lo:,} to {hi:,} | {est:,.0f} | {100 * est / BUDGET:.0f}% |")
+    else:
+        for name, lo, hi, est, steps in rows:
+            print(f"{name}: steps of {steps} instructions, {lo} to {hi} a tick, about {est:.0f} cycles at worst")
+
+
+if __name__ == "__main__":
+    main()
