@@ -109,6 +109,13 @@ pub enum Error {
         /// The lowest-numbered node that went non-finite.
         node: u16,
     },
+    /// A fixed-point step ([`fixed`](crate::fixed)) left a format's range at this node (a
+    /// position, a step displacement, a spring's stretch or a relative speed): reported
+    /// instead of wrapping.
+    Overflow {
+        /// The lowest-numbered node of the first spring or node out of range.
+        node: u16,
+    },
 }
 
 impl fmt::Display for Error {
@@ -129,6 +136,7 @@ impl fmt::Display for Error {
             Error::Unconfigured => f.write_str("probe not configured"),
             Error::CouplingOverflow => f.write_str("probe coupling overflowed"),
             Error::Diverged { node } => write!(f, "simulation diverged at node {node}"),
+            Error::Overflow { node } => write!(f, "fixed-point range left at node {node}"),
         }
     }
 }

@@ -65,6 +65,8 @@
 //! - [`integrate`]: the [`Integrator`] contract and the seven integrators: explicit Euler,
 //!   semi-implicit Euler, Stormer Verlet, position Verlet, implicit Euler, PBD and XPBD.
 //! - [`model`]: [`Model`], the three parts in one value.
+//! - [`fixed`]: a fixed-point kernel (i32 state and arithmetic) for cores without an FPU,
+//!   converted from the same [`Mesh`].
 //!
 //! Units are SI throughout: m, kg, s, N, Pa.
 //!
@@ -110,6 +112,7 @@
 #![forbid(unsafe_op_in_unsafe_fn)]
 
 pub mod error;
+pub mod fixed;
 pub mod integrate;
 pub mod lengths;
 pub mod load;

@@ -6,6 +6,8 @@ pub mod bake;
 pub mod c_ffi;
 pub mod c_step;
 pub mod experiments;
+pub mod fixed_golden;
+pub mod forces;
 pub mod golden;
 pub mod haptic;
 pub mod import;

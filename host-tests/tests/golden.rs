@@ -4,6 +4,7 @@
 //! Newton-refined root differs in the last bits, so this file runs with `libm` only.
 #![cfg(feature = "libm")]
 
+use springmesh_host_tests::fixed_golden::{self, FixedScenario};
 use springmesh_host_tests::golden::{
     self, ContactScenario, LobeScenario, SquareScenario, TetScenario, METHODS,
 };
@@ -25,7 +26,10 @@ fn checked_in() -> Vec<(String, String, String)> {
 #[test]
 fn golden_hashes_match_bit_for_bit() {
     let want = checked_in();
-    assert_eq!(want.len(), 4 * METHODS.len() + haptic::METHODS.len());
+    assert_eq!(
+        want.len(),
+        4 * METHODS.len() + haptic::METHODS.len() + 2 * fixed_golden::METHODS.len()
+    );
     // Each run must reproduce its line, and must have moved the mesh (a hash of a state at
     // rest would prove nothing about the integrator).
     let check = |scenario: &str, name: &str, hash: u64, moved: f32, at_least: f32| {
@@ -85,6 +89,16 @@ fn golden_hashes_match_bit_for_bit() {
             h.state.max_displacement(&mesh),
             1.0e-3,
         );
+    }
+    // The fixed-point rows: integer arithmetic, the same bits on every machine.
+    let mut fx: Box<FixedScenario> = Box::default();
+    for (name, method) in fixed_golden::METHODS {
+        let hash = fixed_golden::square(&mut fx, method).unwrap();
+        let moved = fx.state.max_displacement(&fx.fixed.mesh());
+        check("fixed_square", name, hash, moved, 1.0e-5);
+        let hash = fixed_golden::tet(&mut fx, method).unwrap();
+        let moved = fx.state.max_displacement(&fx.fixed.mesh());
+        check("fixed_tet", name, hash, moved, 1.0e-7);
     }
 }
 

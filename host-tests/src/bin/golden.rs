@@ -4,6 +4,7 @@
 //! Regenerate after a deliberate change of results:
 //! `cargo run -q -p springmesh-host-tests --bin golden > host-tests/golden/hashes.txt`
 
+use springmesh_host_tests::fixed_golden::{self, FixedScenario};
 use springmesh_host_tests::golden::{
     self, ContactScenario, LobeScenario, SquareScenario, TetScenario, METHODS,
 };
@@ -34,5 +35,14 @@ fn main() {
     for (k, name) in haptic::METHODS.iter().enumerate() {
         let hash = haptic::run(&mut h, k).expect("haptic scenario failed");
         println!("hash haptic {name} {hash:016x}");
+    }
+    let mut fx: Box<FixedScenario> = Box::default();
+    for (name, method) in fixed_golden::METHODS {
+        let h = fixed_golden::square(&mut fx, method).expect("fixed square scenario failed");
+        println!("hash fixed_square {name} {h:016x}");
+    }
+    for (name, method) in fixed_golden::METHODS {
+        let h = fixed_golden::tet(&mut fx, method).expect("fixed tetrahedral scenario failed");
+        println!("hash fixed_tet {name} {h:016x}");
     }
 }

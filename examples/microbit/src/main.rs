@@ -1,0 +1,121 @@
+//! springmesh's fixed-point kernel on a Cortex-M0 (the BBC micro:bit's nRF51822: no FPU,
+//! 256 KiB of flash, 16 KiB of RAM), under QEMU's microbit machine in CI. It prints the
+//! fixed-point golden hashes (the host's `fixed_*` rows), then counts one step of each
+//! fixed-point integrator on four meshes between the markers `count_begin` and `count_end`
+//! (QEMU's instruction-counting plugin logs their hits; `count.sh` pairs and fits them), and
+//! the peak stack of a step (painted).
+//!
+//! `cargo run --release` in this folder (needs qemu-system-arm).
+#![no_std]
+#![no_main]
+
+use panic_halt as _;
+
+#[path = "../../../host-tests/src/fixed_golden.rs"]
+mod fixed_golden;
+#[path = "../../../host-tests/src/golden.rs"]
+#[allow(dead_code)]
+mod golden;
+#[path = "../../mps2-an386/src/stack.rs"]
+#[allow(dead_code)]
+mod stack;
+mod timing;
+
+use cortex_m_rt::entry;
+use cortex_m_semihosting::{debug, hprintln};
+use fixed_golden::FixedScenario;
+
+/// Marks the start of a counted call for the instruction-counting plugin.
+#[no_mangle]
+#[inline(never)]
+pub extern "C" fn count_begin() {
+    cortex_m::asm::nop();
+}
+
+/// Marks the end of a counted call (two NOPs: a body unlike `count_begin`'s, so that the
+/// linker does not fold the two into one address).
+#[no_mangle]
+#[inline(never)]
+pub extern "C" fn count_end() {
+    cortex_m::asm::nop();
+    cortex_m::asm::nop();
+}
+
+#[entry]
+fn main() -> ! {
+    static mut SCENARIO: FixedScenario = FixedScenario::new();
+    let sc = SCENARIO;
+    let mut failures = 0u32;
+    for (name, method) in fixed_golden::METHODS {
+        match fixed_golden::square(sc, method) {
+            Ok(h) => hprintln!("hash fixed_square {} {:016x}", name, h),
+            Err(_) => failures += 1,
+        }
+    }
+    for (name, method) in fixed_golden::METHODS {
+        match fixed_golden::tet(sc, method) {
+            Ok(h) => hprintln!("hash fixed_tet {} {:016x}", name, h),
+            Err(_) => failures += 1,
+        }
+    }
+
+    hprintln!("count empty");
+    count_begin();
+    count_end();
+    for (m, mesh_name) in timing::NAMES.iter().enumerate() {
+        for (name, method) in fixed_golden::METHODS {
+            let ready = timing::build(m, &mut sc.buffer).and_then(|_| {
+                sc.fixed.convert(
+                    &sc.buffer.mesh(),
+                    timing::dt(m),
+                    springmesh::Vec3::new(0.0, -9.81, 0.0),
+                )
+            });
+            let mesh = sc.fixed.mesh();
+            if ready.and_then(|_| sc.state.reset(&mesh)).is_err() {
+                failures += 1;
+                continue;
+            }
+            for (pass, warm) in [3usize, 10].into_iter().enumerate() {
+                for _ in 0..warm {
+                    let _ = method.step(&mesh, &[], &mut sc.state);
+                }
+                hprintln!(
+                    "count mesh {} nodes {} springs {} {} pass {}",
+                    mesh_name,
+                    mesh.node_count(),
+                    mesh.spring_count(),
+                    name,
+                    pass
+                );
+                count_begin();
+                let ok = method.step(&mesh, &[], &mut sc.state).is_ok();
+                count_end();
+                failures += !ok as u32;
+            }
+            if pass_stack(m, method, sc) {
+                failures += 1;
+            }
+        }
+    }
+    hprintln!("done, {} failures", failures);
+    debug::exit(if failures == 0 {
+        debug::EXIT_SUCCESS
+    } else {
+        debug::EXIT_FAILURE
+    });
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// Prints the peak stack of one step of `method` on the last mesh; true on a failed step.
+fn pass_stack(m: usize, method: springmesh::fixed::Method, sc: &mut FixedScenario) -> bool {
+    if m + 1 != timing::NAMES.len() {
+        return false;
+    }
+    let mesh = sc.fixed.mesh();
+    let (r, used) = stack::measure(|| method.step(&mesh, &[], &mut sc.state));
+    hprintln!("stack step {:?} {} bytes", method, used);
+    r.is_err()
+}

@@ -1,0 +1,99 @@
+//! The fixed-point formats: every quantity an `i32` (or a narrower integer) in a stated unit,
+//! and the conversions from `f32` that run at conversion time, never in a step.
+
+/// Fraction bits of a position (m): an `i32` in units of 2^-24 m (59.6 nm), so +-128 m.
+pub const POSITION_BITS: i32 = 24;
+/// Positions must stay within +-2^30 units (+-64 m): a step that goes past reports
+/// [`Error::Overflow`](crate::Error::Overflow).
+pub const POSITION_LIMIT: i32 = 1 << 30;
+/// Extra fraction bits of a half-step displacement `v dt / 2` (m) over a position, at most: an
+/// `i32` in units of 2^-(24 + E) m, `E` from 0 to 8 chosen by the conversion as fine as the
+/// lightest node allows (its weight must keep 16 bits), so that a small step's change of
+/// velocity is kept; a drift adds it to the position rounded to position units. Below
+/// 2^(12 + S) position units (a half of the longest rest length) a step.
+pub const MAX_HALF_STEP_EXTRA: i32 = 8;
+/// Fraction bits of an inverse length: `R = 2^27 / l'`, `l'` a spring's length in the mesh's
+/// length units (2^(S - 24) m, `S` the mesh's length shift).
+pub const INVERSE_BITS: u32 = 27;
+/// The largest spring rest length, in length units, lies in `[2^13, 2^14)`; a component of a
+/// spring's vector must stay below 2^15 (twice the longest rest length), and a spring longer
+/// than half its rest length (`rest R < 2^28`).
+pub const LENGTH_BITS: u32 = 15;
+/// Stiffness and damping coefficients (`k dt^2` and `2 c dt`, kg, scaled by a mesh-wide
+/// 2^kappa) are below 2^15.
+pub const COEFFICIENT_BITS: u32 = 15;
+/// A node's weight (`dt^2 / (2 m)` in its units) is a mantissa in `[2^15, 2^16)` and a shift.
+pub const WEIGHT_BITS: u32 = 16;
+/// Gravity's change of a half-step displacement a step is kept in 2^-8 of its units, the
+/// fraction carried from step to step, so that it is applied without rounding drift.
+pub const GRAVITY_FRACTION_BITS: u32 = 8;
+
+/// `2^k` as `f32`, for `k` in `-126..=127`.
+pub(crate) fn pow2(k: i32) -> f32 {
+    f32::from_bits(((k.clamp(-126, 127) + 127) as u32) << 23)
+}
+
+/// `x 2^k` rounded to the nearest integer, or `None` if it is not finite or does not fit in
+/// `i32`.
+pub(crate) fn to_fixed(x: f32, k: i32) -> Option<i32> {
+    let mut y = x;
+    // Two factors, so that k down to -252 and up to 254 stay normal.
+    let half = k / 2;
+    y *= pow2(half);
+    y *= pow2(k - half);
+    let r = if y >= 0.0 { y + 0.5 } else { y - 0.5 };
+    if r.is_finite() && r > -2_147_483_648.0 && r < 2_147_483_648.0 {
+        Some(r as i32)
+    } else {
+        None
+    }
+}
+
+/// `floor(log2(x))` of a positive finite `x`, from its exponent bits.
+pub(crate) fn log2_floor(x: f32) -> i32 {
+    ((x.to_bits() >> 23) & 0xff) as i32 - 127
+}
+
+/// A position (m) in fixed point, or `None` outside [`POSITION_LIMIT`].
+pub fn position(x: f32) -> Option<i32> {
+    to_fixed(x, POSITION_BITS).filter(|v| v.unsigned_abs() < POSITION_LIMIT as u32)
+}
+
+/// A fixed-point position back in metres.
+pub fn metres(x: i32) -> f32 {
+    x as f32 * pow2(-POSITION_BITS)
+}
+
+/// The length of the vector from `a` to `b` (positions, 2^-24 m) in length units of shift `s`:
+/// each component shifted with rounding, as the spring loop does, and the root rounded to the
+/// nearest unit.
+pub(crate) fn length_units(a: [i32; 3], b: [i32; 3], s: u32) -> u64 {
+    let half = (1i32 << s) >> 1;
+    let mut l2 = 0u64;
+    for c in 0..3 {
+        let d = (b[c].wrapping_sub(a[c]).wrapping_add(half) >> s) as i64;
+        l2 += (d * d) as u64;
+    }
+    let l = isqrt(l2);
+    if l2 - l * l > l {
+        l + 1
+    } else {
+        l
+    }
+}
+
+/// `floor(sqrt(v))` by 32 fixed steps of the bitwise method.
+pub(crate) fn isqrt(v: u64) -> u64 {
+    let (mut rem, mut root) = (v, 0u64);
+    let mut bit = 1u64 << 62;
+    for _ in 0..32 {
+        if rem >= root + bit {
+            rem -= root + bit;
+            root = (root >> 1) + bit;
+        } else {
+            root >>= 1;
+        }
+        bit >>= 2;
+    }
+    root
+}

@@ -1,0 +1,367 @@
+//! The fixed-point mesh: a [`Mesh`] and a time step converted once into integer tables
+//! ([`FixedBuffer`]), lent to the steps as a [`FixedMesh`].
+
+use super::format::{
+    self, log2_floor, pow2, to_fixed, COEFFICIENT_BITS, MAX_HALF_STEP_EXTRA, POSITION_BITS,
+};
+use crate::error::{Capacity, Error, Param};
+use crate::math::Vec3;
+use crate::mesh::Mesh;
+
+/// A spring in fixed point: 12 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FixedSpring {
+    /// First node.
+    pub i: u16,
+    /// Second node.
+    pub j: u16,
+    /// Rest length in the mesh's length units (2^(S - 24) m): in `[2^12, 2^14)`.
+    pub rest: u16,
+    /// `k dt^2` (kg) times 2^kappa: below 2^15.
+    pub stiffness: u16,
+    /// `2 c dt` (kg) times 2^kappa: below 2^15 (the 2: the state keeps half-step
+    /// displacements).
+    pub damping: u16,
+    /// Padding, zero.
+    pub pad: u16,
+}
+
+/// A node's weight: a force sum `f` (in the mesh's force units) moves its half-step
+/// displacement by `f mantissa / 2^(16 + shift)` units, rounded; 0 for a pinned node. 4 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FixedWeight {
+    /// `dt^2 / (2 m)` in the mesh's units, a mantissa in `[2^15, 2^16)`; 0 when pinned.
+    pub mantissa: u16,
+    /// The shift after the product's upper 16 bits: 0 to 31.
+    pub shift: u8,
+    /// Padding, zero.
+    pub pad: u8,
+}
+
+/// The converted tables a fixed-point step reads, borrowed from a [`FixedBuffer`]: only a
+/// conversion makes one, so its springs' nodes are below its node count.
+#[derive(Clone, Copy)]
+pub struct FixedMesh<'a> {
+    pub(crate) springs: &'a [FixedSpring],
+    pub(crate) weights: &'a [FixedWeight],
+    /// Rest positions (2^-24 m).
+    pub(crate) rest: &'a [[i32; 3]],
+    /// Length shift `S`: a spring's vector in length units is its vector in position units
+    /// shifted right by `S`.
+    pub(crate) shift: u32,
+    /// The half-step displacements' extra fraction bits `E` (2^-(24 + E) m).
+    pub(crate) extra: u32,
+    /// Gravity's change of a free node's half-step displacement each step, in 2^-8 of its
+    /// units.
+    pub(crate) gravity: [i32; 3],
+    /// The step (s) the tables were converted for.
+    pub dt: f32,
+    /// Force units a newton, for point loads.
+    pub(crate) force_scale: f32,
+}
+
+impl FixedMesh<'_> {
+    /// The springs.
+    pub fn springs(&self) -> &[FixedSpring] {
+        self.springs
+    }
+
+    /// One weight a node.
+    pub fn weights(&self) -> &[FixedWeight] {
+        self.weights
+    }
+
+    /// Rest positions (2^-24 m).
+    pub fn rest_positions(&self) -> &[[i32; 3]] {
+        self.rest
+    }
+
+    /// The length shift `S` (see [`format`](super::format)).
+    pub fn shift(&self) -> u32 {
+        self.shift
+    }
+
+    /// The half-step displacements' extra fraction bits `E`: their unit is 2^-(24 + E) m.
+    pub fn half_step_extra(&self) -> u32 {
+        self.extra
+    }
+
+    /// Nodes.
+    pub fn node_count(&self) -> usize {
+        self.rest.len()
+    }
+
+    /// Springs.
+    pub fn spring_count(&self) -> usize {
+        self.springs.len()
+    }
+
+    /// A force (N) in the mesh's force units, or `None` if it does not fit.
+    pub fn force(&self, newtons: f32) -> Option<i32> {
+        to_fixed(newtons * self.force_scale, 0)
+    }
+}
+
+/// Fixed-capacity storage for a converted mesh of up to `N` nodes and `S` springs: 24 bytes
+/// a node and 12 a spring.
+pub struct FixedBuffer<const N: usize, const S: usize> {
+    springs: [FixedSpring; S],
+    weights: [FixedWeight; N],
+    rest: [[i32; 3]; N],
+    nodes: usize,
+    spring_count: usize,
+    shift: u32,
+    extra: u32,
+    gravity: [i32; 3],
+    dt: f32,
+    force_scale: f32,
+}
+
+impl<const N: usize, const S: usize> Default for FixedBuffer<N, S> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Springs at one node, at most: a node's force sum of that many springs at their range's
+/// end still fits in `i32`.
+pub const MAX_DEGREE: usize = 32;
+
+impl<const N: usize, const S: usize> FixedBuffer<N, S> {
+    /// Empty storage (`const`, for a `static`).
+    pub const fn new() -> Self {
+        FixedBuffer {
+            springs: [FixedSpring {
+                i: 0,
+                j: 0,
+                rest: 0,
+                stiffness: 0,
+                damping: 0,
+                pad: 0,
+            }; S],
+            weights: [FixedWeight {
+                mantissa: 0,
+                shift: 0,
+                pad: 0,
+            }; N],
+            rest: [[0; 3]; N],
+            nodes: 0,
+            spring_count: 0,
+            shift: 0,
+            extra: 0,
+            gravity: [0; 3],
+            dt: 0.0,
+            force_scale: 0.0,
+        }
+    }
+
+    /// The converted tables.
+    pub fn mesh(&self) -> FixedMesh<'_> {
+        FixedMesh {
+            springs: &self.springs[..self.spring_count],
+            weights: &self.weights[..self.nodes],
+            rest: &self.rest[..self.nodes],
+            shift: self.shift,
+            extra: self.extra,
+            gravity: self.gravity,
+            dt: self.dt,
+            force_scale: self.force_scale,
+        }
+    }
+
+    /// Converts `mesh` for steps of `dt` (s) under `gravity` (m/s^2). On any error the
+    /// buffer is left as it was:
+    /// - `CapacityExceeded` (nodes, springs; `NodeDegree` above [`MAX_DEGREE`] springs);
+    /// - `NonPositive(TimeStep)`, `NonFinite(Force)` for gravity;
+    /// - `OutOfRange(Position)` for a node beyond +-64 m; `OutOfRange(RestLength)` for a
+    ///   spring shorter than a quarter of the longest, or a repulsive spring (not supported);
+    /// - `OutOfRange(Stiffness)`, `OutOfRange(Mass)` when a coefficient or a weight falls
+    ///   outside its format (a step far too small or too large for the springs and masses).
+    ///
+    /// ```
+    /// use springmesh::fixed::{FixedBuffer, FixedState, Method};
+    /// use springmesh::mesh::{MeshBuffer, SquareMesh, SpringParams};
+    /// use springmesh::Vec3;
+    /// const SQUARE: SquareMesh = SquareMesh::uniform(6, 4, 0.01, 0.024, SpringParams { stiffness: 40.0, damping: 0.02 });
+    /// let mut b: MeshBuffer<24, { SQUARE.spring_count() }> = MeshBuffer::new();
+    /// SQUARE.build(&mut b)?;
+    /// SQUARE.pin_left_edge(&mut b)?;
+    /// let mut fixed: FixedBuffer<24, { SQUARE.spring_count() }> = FixedBuffer::new();
+    /// fixed.convert(&b.mesh(), 1.0e-3, Vec3::new(0.0, -9.81, 0.0))?;
+    /// let mut state: FixedState<24, { SQUARE.spring_count() }> = FixedState::new();
+    /// state.reset(&fixed.mesh())?;
+    /// for _ in 0..100 {
+    ///     Method::PositionVerlet.step(&fixed.mesh(), &[], &mut state)?;
+    /// }
+    /// assert!(state.position(23).y < -0.001); // the free corner sags
+    /// // A step of 0 is refused, the buffer as it was.
+    /// assert!(fixed.convert(&b.mesh(), 0.0, Vec3::ZERO).is_err());
+    /// assert_eq!(fixed.mesh().dt, 1.0e-3);
+    /// # Ok::<(), springmesh::Error>(())
+    /// ```
+    pub fn convert(&mut self, mesh: &Mesh<'_>, dt: f32, gravity: Vec3) -> Result<(), Error> {
+        let (n, s) = (mesh.node_count(), mesh.spring_count());
+        if n > N {
+            return Err(Error::CapacityExceeded(Capacity::Nodes));
+        }
+        if s > S {
+            return Err(Error::CapacityExceeded(Capacity::Springs));
+        }
+        crate::error::positive(dt, Param::TimeStep)?;
+        if !(gravity.x.is_finite() && gravity.y.is_finite() && gravity.z.is_finite()) {
+            return Err(Error::NonFinite(Param::Force));
+        }
+        if mesh.repulsive_spring_count() > 0 {
+            return Err(Error::OutOfRange(Param::RestLength));
+        }
+        // Everything is checked before anything is written.
+        let mut degree = [0u8; N];
+        let mut longest = 0.0f32;
+        let mut coefficient = 0.0f32;
+        for sp in mesh.springs() {
+            for end in [sp.i(), sp.j()] {
+                if end as usize >= n {
+                    return Err(Error::IndexOutOfRange);
+                }
+                let d = degree.get_mut(end as usize).ok_or(Error::IndexOutOfRange)?;
+                *d = d.saturating_add(1);
+                if *d as usize > MAX_DEGREE {
+                    return Err(Error::CapacityExceeded(Capacity::NodeDegree));
+                }
+            }
+            longest = longest.max(sp.rest_length());
+            coefficient = coefficient
+                .max(sp.stiffness() * dt * dt)
+                .max(2.0 * sp.damping() * dt);
+        }
+        for p in mesh.rest_positions() {
+            for c in [p.x, p.y, p.z] {
+                format::position(c).ok_or(Error::OutOfRange(Param::Position))?;
+            }
+        }
+        // The longest rest length in [2^13, 2^14) length units.
+        let shift = if s == 0 {
+            0
+        } else {
+            (log2_floor(longest) + POSITION_BITS - 13).max(0)
+        };
+        let length_scale = POSITION_BITS - shift;
+        let kappa = if coefficient > 0.0 {
+            COEFFICIENT_BITS as i32 - 1 - log2_floor(coefficient)
+        } else {
+            0
+        };
+        let fixed_rest = |i: u16| {
+            let p = mesh
+                .rest_positions()
+                .get(i as usize)
+                .copied()
+                .unwrap_or(Vec3::ZERO);
+            [p.x, p.y, p.z].map(|c| format::position(c).unwrap_or(0))
+        };
+        // A rest length in length units is what the spring loop measures at the rest
+        // positions, so that a mesh at rest feels no force from the rounding of its lengths;
+        // the spring's own rest length may differ from its nodes' distance (a prestressed
+        // mesh), and then it is taken in its own right.
+        let rest_units = |sp: &crate::spring::Spring| -> i32 {
+            let from_nodes =
+                format::length_units(fixed_rest(sp.i()), fixed_rest(sp.j()), shift as u32);
+            let own = to_fixed(sp.rest_length(), length_scale).unwrap_or(0);
+            if (from_nodes as i64 - own as i64).abs() <= 2 {
+                from_nodes as i32
+            } else {
+                own
+            }
+        };
+        for sp in mesh.springs() {
+            let rest = rest_units(sp);
+            if !(1 << 12..1 << 14).contains(&rest) {
+                return Err(Error::OutOfRange(Param::RestLength));
+            }
+            for c in [sp.stiffness() * dt * dt, 2.0 * sp.damping() * dt] {
+                if !(0..=1 << COEFFICIENT_BITS).contains(&to_fixed(c, kappa).unwrap_or(-1)) {
+                    return Err(Error::OutOfRange(Param::Stiffness));
+                }
+            }
+        }
+        // dH = f 2^(9 + E + S - kappa) / m, in half-step units (2^-(24 + E) m): E as large
+        // as the lightest node's weight allows.
+        let base = 9 + shift - kappa;
+        let mut extra = MAX_HALF_STEP_EXTRA;
+        for &w in mesh.inverse_masses() {
+            if w != 0.0 {
+                let y = w * pow2(base);
+                if !(y.is_finite() && y > 0.0) {
+                    return Err(Error::OutOfRange(Param::Mass));
+                }
+                extra = extra.min(15 - log2_floor(y) - 16);
+            }
+        }
+        if extra < 0 {
+            return Err(Error::OutOfRange(Param::Mass));
+        }
+        let unit = base + extra;
+        for &w in mesh.inverse_masses() {
+            weight(w, unit).ok_or(Error::OutOfRange(Param::Mass))?;
+        }
+        let g = [gravity.x, gravity.y, gravity.z]
+            .map(|a| to_fixed(0.5 * a * dt * dt, POSITION_BITS + extra + 8));
+        let [Some(gx), Some(gy), Some(gz)] = g else {
+            return Err(Error::OutOfRange(Param::Force));
+        };
+        let force_scale = dt * dt * pow2(14 + kappa - shift);
+
+        for (out, sp) in self.springs.iter_mut().zip(mesh.springs()) {
+            *out = FixedSpring {
+                i: sp.i(),
+                j: sp.j(),
+                rest: rest_units(sp) as u16,
+                stiffness: to_fixed(sp.stiffness() * dt * dt, kappa).unwrap_or(0) as u16,
+                damping: to_fixed(2.0 * sp.damping() * dt, kappa).unwrap_or(0) as u16,
+                pad: 0,
+            };
+        }
+        for (out, &w) in self.weights.iter_mut().zip(mesh.inverse_masses()) {
+            *out = weight(w, unit).unwrap_or_default();
+        }
+        for (out, p) in self.rest.iter_mut().zip(mesh.rest_positions()) {
+            *out = [p.x, p.y, p.z].map(|c| format::position(c).unwrap_or(0));
+        }
+        self.nodes = n;
+        self.spring_count = s;
+        self.shift = shift as u32;
+        self.extra = extra as u32;
+        self.gravity = [gx, gy, gz];
+        self.dt = dt;
+        self.force_scale = force_scale;
+        Ok(())
+    }
+}
+
+/// The weight of a node of inverse mass `w` (1/kg) for `dH = f 2^unit w`, or `None` when it
+/// leaves the format.
+fn weight(w: f32, unit: i32) -> Option<FixedWeight> {
+    if w == 0.0 {
+        return Some(FixedWeight::default());
+    }
+    let y = w * pow2(unit);
+    if !(y.is_finite() && y > 0.0) {
+        return None;
+    }
+    let mut shift = 15 - log2_floor(y);
+    let mut m = to_fixed(y, shift)?;
+    if m >= 1 << 16 {
+        shift -= 1;
+        m = to_fixed(y, shift)?;
+    }
+    if !(16..=47).contains(&shift) || !(1 << 15..1 << 16).contains(&m) {
+        return None;
+    }
+    Some(FixedWeight {
+        mantissa: m as u16,
+        shift: (shift - 16) as u8,
+        pad: 0,
+    })
+}
