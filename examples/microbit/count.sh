@@ -19,11 +19,13 @@ python3 ../mps-cores/pair.py target/counts/m0.out target/counts/m0.hits > target
 {
   echo "| mesh | nodes | springs | springs a node |"
   echo "|---|---:|---:|---:|"
-  awk '/semi_implicit_euler/ {printf "| %s | %s | %s | %.2f |\n", $3, $5, $7, $7 / $5}' target/counts/m0.txt
+  awk '$2=="mesh" && /semi_implicit_euler/ {printf "| %s | %s | %s | %.2f |\n", $3, $5, $7, $7 / $5}' target/counts/m0.txt
   echo
   python3 ../mps2-an386/fit.py target/counts/m0.txt --markdown
   echo
-  awk '{d=$9-$11; if (d<0) d=-d; if (d>m) m=d} END {printf "Each step counted after 3 and after 13 steps: the two counts differ by at most %d instructions.\n", m}' target/counts/m0.txt
+  awk '$2=="mesh" {d=$9-$11; if (d<0) d=-d; if (d>m) m=d} END {printf "Each step counted after 3 and after 13 steps: the two counts differ by at most %d instructions.\n", m}' target/counts/m0.txt
+  echo
+  awk '$2=="haptic" {printf "A haptic tick on the %s-node box (the mirror the f32 probe reads, its tick in software floating point, the loads, a position Verlet step): %s instructions.\n", $5, $9}' target/counts/m0.txt
 } > reports/instructions.md
 cat reports/instructions.md
 python3 - <<'PY'

@@ -19,7 +19,7 @@ pub const INVERSE_BITS: u32 = 27;
 /// spring's vector must stay below 2^15 (twice the longest rest length), and a spring longer
 /// than half its rest length (`rest R < 2^28`).
 pub const LENGTH_BITS: u32 = 15;
-/// Stiffness and damping coefficients (`k dt^2` and `2 c dt`, kg, scaled by a mesh-wide
+/// Stiffness and damping coefficients (`k dt^2` and `c dt`, kg, scaled by a mesh-wide
 /// 2^kappa) are below 2^15.
 pub const COEFFICIENT_BITS: u32 = 15;
 /// A node's weight (`dt^2 / (2 m)` in its units) is a mantissa in `[2^15, 2^16)` and a shift.

@@ -20,8 +20,7 @@ pub struct FixedSpring {
     pub rest: u16,
     /// `k dt^2` (kg) times 2^kappa: below 2^15.
     pub stiffness: u16,
-    /// `2 c dt` (kg) times 2^kappa: below 2^15 (the 2: the state keeps half-step
-    /// displacements).
+    /// `c dt` (kg) times 2^kappa: below 2^15.
     pub damping: u16,
     /// Padding, zero.
     pub pad: u16,
@@ -234,7 +233,7 @@ impl<const N: usize, const S: usize> FixedBuffer<N, S> {
             longest = longest.max(sp.rest_length());
             coefficient = coefficient
                 .max(sp.stiffness() * dt * dt)
-                .max(2.0 * sp.damping() * dt);
+                .max(sp.damping() * dt);
         }
         for p in mesh.rest_positions() {
             for c in [p.x, p.y, p.z] {
@@ -280,7 +279,7 @@ impl<const N: usize, const S: usize> FixedBuffer<N, S> {
             if !(1 << 12..1 << 14).contains(&rest) {
                 return Err(Error::OutOfRange(Param::RestLength));
             }
-            for c in [sp.stiffness() * dt * dt, 2.0 * sp.damping() * dt] {
+            for c in [sp.stiffness() * dt * dt, sp.damping() * dt] {
                 if !(0..=1 << COEFFICIENT_BITS).contains(&to_fixed(c, kappa).unwrap_or(-1)) {
                     return Err(Error::OutOfRange(Param::Stiffness));
                 }
@@ -319,7 +318,7 @@ impl<const N: usize, const S: usize> FixedBuffer<N, S> {
                 j: sp.j(),
                 rest: rest_units(sp) as u16,
                 stiffness: to_fixed(sp.stiffness() * dt * dt, kappa).unwrap_or(0) as u16,
-                damping: to_fixed(2.0 * sp.damping() * dt, kappa).unwrap_or(0) as u16,
+                damping: to_fixed(sp.damping() * dt, kappa).unwrap_or(0) as u16,
                 pad: 0,
             };
         }

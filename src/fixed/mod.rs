@@ -13,7 +13,7 @@
 //! - lengths: a spring's vector in the mesh's length units, `2^(S - 24)` m, `S` chosen so
 //!   that the longest rest length is 2^13 to 2^14 units; each spring's inverse length
 //!   `2^27 / l'` is kept (4 bytes a spring) and refined by one Newton step a step;
-//! - stiffness and damping: `k dt^2` and `2 c dt` (kg) scaled by a mesh-wide `2^kappa`, below
+//! - stiffness and damping: `k dt^2` and `c dt` (kg) scaled by a mesh-wide `2^kappa`, below
 //!   2^15 (15 bits for the stiffest spring);
 //! - masses: each node's `dt^2 / (2 m)` as a 16-bit mantissa and a shift; pinned nodes 0;
 //! - forces: the mesh's force units, `dt^2 2^(14 + kappa - S)` a newton

@@ -78,8 +78,7 @@ impl Method {
         // SAFETY: a FixedMesh comes only from a conversion, which checked every spring's
         // nodes against its node count; x, h and f hold exactly that many (checked above).
         #[allow(unsafe_code)]
-        let check_s =
-            unsafe { spring_loop::accumulate(mesh.springs, x, h, f, r, mesh.shift, mesh.extra) };
+        let check_s = unsafe { spring_loop::accumulate(mesh.springs, x, f, r, mesh.shift) };
         let h_limit = 1i32 << (12 + mesh.shift + mesh.extra).min(30);
         let (w, e) = (mesh.weights, mesh.extra);
         let drifts = match self {
@@ -90,8 +89,7 @@ impl Method {
         state.carry = carry;
         let h_bad = drifts.1 >> (13 + mesh.shift + mesh.extra).min(31) != 0;
         if check_s >> 16 != 0 {
-            let node =
-                spring_loop::first_out_of_range(mesh.springs, x, h, r, mesh.shift, mesh.extra);
+            let node = spring_loop::first_out_of_range(mesh.springs, x, r, mesh.shift);
             return Err(Error::Overflow {
                 node: node.unwrap_or(0),
             });

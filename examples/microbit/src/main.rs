@@ -2,8 +2,9 @@
 //! 256 KiB of flash, 16 KiB of RAM), under QEMU's microbit machine in CI. It prints the
 //! fixed-point golden hashes (the host's `fixed_*` rows), then counts one step of each
 //! fixed-point integrator on four meshes between the markers `count_begin` and `count_end`
-//! (QEMU's instruction-counting plugin logs their hits; `count.sh` pairs and fits them), and
-//! the peak stack of a step (painted).
+//! (QEMU's instruction-counting plugin logs their hits; `count.sh` pairs and fits them), the
+//! peak stack of a step (painted), and a haptic run: the f32 probe pressing the liver box, its
+//! forces handed to the fixed-point step (`haptic.rs`), one of its ticks counted.
 //!
 //! `cargo run --release` in this folder (needs qemu-system-arm).
 #![no_std]
@@ -16,6 +17,7 @@ mod fixed_golden;
 #[path = "../../../host-tests/src/golden.rs"]
 #[allow(dead_code)]
 mod golden;
+mod haptic;
 #[path = "../../mps2-an386/src/stack.rs"]
 #[allow(dead_code)]
 mod stack;
@@ -44,6 +46,7 @@ pub extern "C" fn count_end() {
 #[entry]
 fn main() -> ! {
     static mut SCENARIO: FixedScenario = FixedScenario::new();
+    static mut HAPTIC: haptic::Haptic = haptic::Haptic::new();
     let sc = SCENARIO;
     let mut failures = 0u32;
     for (name, method) in fixed_golden::METHODS {
@@ -97,6 +100,33 @@ fn main() -> ! {
                 failures += 1;
             }
         }
+    }
+    // One tick counted: the 10th (the tool in contact).
+    let mut tick = 0u32;
+    let (result, used) = stack::measure(|| {
+        HAPTIC.run(sc, |begin| {
+            if tick == 10 {
+                if begin {
+                    hprintln!("count haptic tick nodes 36 springs 139 position_verlet");
+                    count_begin();
+                } else {
+                    count_end();
+                }
+            }
+            if !begin {
+                tick += 1;
+            }
+        })
+    });
+    hprintln!("stack haptic run {} bytes", used);
+    match result {
+        Ok(r) => hprintln!(
+            "haptic: {} ticks of 1 ms, peak device force {} uN, largest displacement {} um",
+            r.ticks,
+            r.peak_force,
+            r.moved
+        ),
+        Err(_) => failures += 1,
     }
     hprintln!("done, {} failures", failures);
     debug::exit(if failures == 0 {
