@@ -7,7 +7,7 @@
 
 use springmesh::fixed::{FixedBuffer, FixedForce, FixedState, Method};
 use springmesh::mesh::MeshBuffer;
-use springmesh::{Error, Material, Vec3};
+use springmesh::{Error, Vec3};
 
 /// Steps per scenario.
 pub const STEPS: usize = 100;
@@ -113,14 +113,7 @@ pub fn square(sc: &mut FixedScenario, method: Method) -> Result<u64, Error> {
 
 /// The tetrahedral scenario's hash under `method`.
 pub fn tet(sc: &mut FixedScenario, method: Method) -> Result<u64, Error> {
-    sc.buffer.clear();
-    TET.build(&Material::LIVER, &mut sc.buffer)?;
-    for j in 0..=TET.cells[1] {
-        for k in 0..=TET.cells[2] {
-            sc.buffer
-                .pin(TET.node_at(0, j, k).ok_or(Error::IndexOutOfRange)?)?;
-        }
-    }
+    crate::golden::build_tet(&mut sc.buffer)?;
     let corner = TET.node_at(3, 2, 2).ok_or(Error::IndexOutOfRange)?;
     let push = FixedPush {
         node: corner,

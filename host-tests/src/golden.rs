@@ -200,17 +200,25 @@ pub fn square_setup(sc: &mut SquareScenario) -> Result<(), Error> {
     sc.loads.set_force(middle, Vec3::new(0.0, -0.5, 0.0))
 }
 
+/// Builds the tetrahedral scenario's mesh into `b` (cleared first): liver, x = 0 face pinned.
+/// The fixed-point scenarios and the micro:bit's haptic loop build it too.
+pub fn build_tet<const N: usize, const S: usize, const T: usize>(
+    b: &mut MeshBuffer<N, S, T>,
+) -> Result<(), Error> {
+    b.clear();
+    TET.build(&Material::LIVER, b)?;
+    for j in 0..=TET.cells[1] {
+        for k in 0..=TET.cells[2] {
+            b.pin(TET.node_at(0, j, k).ok_or(Error::IndexOutOfRange)?)?;
+        }
+    }
+    Ok(())
+}
+
 /// Builds the tetrahedral scenario: liver, x = 0 face pinned, gravity, 10 mN at the far top
 /// corner.
 pub fn tet_setup(sc: &mut TetScenario) -> Result<(), Error> {
-    sc.buffer.clear();
-    TET.build(&Material::LIVER, &mut sc.buffer)?;
-    for j in 0..=TET.cells[1] {
-        for k in 0..=TET.cells[2] {
-            sc.buffer
-                .pin(TET.node_at(0, j, k).ok_or(Error::IndexOutOfRange)?)?;
-        }
-    }
+    build_tet(&mut sc.buffer)?;
     sc.state.reset(&sc.buffer.mesh())?;
     sc.loads = Loads::new();
     sc.loads.set_gravity(Vec3::new(0.0, -9.81, 0.0))?;

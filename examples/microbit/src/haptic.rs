@@ -5,7 +5,7 @@
 
 use crate::fixed_golden::{FixedScenario, NODES, TET};
 use springmesh::fixed::{FixedForce, Method};
-use springmesh::{stability, Error, Material, Probe, ProbeSettings, State, Tool, Vec3};
+use springmesh::{stability, Error, Probe, ProbeSettings, State, Tool, Vec3};
 
 /// Ticks of the run.
 pub const TICKS: u32 = 200;
@@ -44,14 +44,7 @@ impl Haptic {
         sc: &mut FixedScenario,
         mut mark: impl FnMut(bool),
     ) -> Result<Run, Error> {
-        sc.buffer.clear();
-        TET.build(&Material::LIVER, &mut sc.buffer)?;
-        for j in 0..=TET.cells[1] {
-            for k in 0..=TET.cells[2] {
-                sc.buffer
-                    .pin(TET.node_at(0, j, k).ok_or(Error::IndexOutOfRange)?)?;
-            }
-        }
+        crate::golden::build_tet(&mut sc.buffer)?;
         let mesh = sc.buffer.mesh();
         sc.fixed.convert(&mesh, DT, Vec3::new(0.0, 0.0, -9.81))?;
         let fixed = sc.fixed.mesh();
