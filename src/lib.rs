@@ -1,8 +1,9 @@
 //! # springmesh
 //!
 //! A `#![no_std]`, allocation-free, fixed-step mass-spring kernel for soft-tissue simulation in
-//! haptic controller firmware (Cortex-M4F class and up). It implements "Deformation
-//! Exploration in Mass Spring Model using Euler and Verlet Integration Methods" (IJEAT 2019).
+//! haptic controller firmware (Cortex-M4F class and up; [`fixed`] for cores without an FPU).
+//! It implements "Deformation Exploration in Mass Spring Model using Euler and Verlet
+//! Integration Methods" (IJEAT 2019).
 //!
 //! ## The data, split by how often it changes
 //!

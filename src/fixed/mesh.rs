@@ -12,10 +12,11 @@ use crate::mesh::Mesh;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct FixedSpring {
-    /// First node.
-    pub i: u16,
-    /// Second node.
-    pub j: u16,
+    /// First node, as the byte offset of its `[i32; 3]` in the node arrays: 12 times its
+    /// index (so a node index is at most 5,460).
+    pub i_offset: u16,
+    /// Second node, as `i_offset`.
+    pub j_offset: u16,
     /// Rest length in the mesh's length units (2^(S - 24) m): in `[2^12, 2^14)`.
     pub rest: u16,
     /// `k dt^2` (kg) times 2^kappa: below 2^15.
@@ -24,6 +25,18 @@ pub struct FixedSpring {
     pub damping: u16,
     /// Padding, zero.
     pub pad: u16,
+}
+
+impl FixedSpring {
+    /// First node.
+    pub fn i(&self) -> u16 {
+        self.i_offset / 12
+    }
+
+    /// Second node.
+    pub fn j(&self) -> u16 {
+        self.j_offset / 12
+    }
 }
 
 /// A node's weight: a force sum `f` (in the mesh's force units) moves its half-step
@@ -124,6 +137,9 @@ impl<const N: usize, const S: usize> Default for FixedBuffer<N, S> {
     }
 }
 
+/// Nodes of a fixed-point mesh, at most: a spring keeps its nodes' byte offsets in `u16`.
+pub const MAX_NODES: usize = 5461;
+
 /// Springs at one node, at most: a node's force sum of that many springs at their range's
 /// end still fits in `i32`.
 pub const MAX_DEGREE: usize = 32;
@@ -133,8 +149,8 @@ impl<const N: usize, const S: usize> FixedBuffer<N, S> {
     pub const fn new() -> Self {
         FixedBuffer {
             springs: [FixedSpring {
-                i: 0,
-                j: 0,
+                i_offset: 0,
+                j_offset: 0,
                 rest: 0,
                 stiffness: 0,
                 damping: 0,
@@ -172,7 +188,8 @@ impl<const N: usize, const S: usize> FixedBuffer<N, S> {
 
     /// Converts `mesh` for steps of `dt` (s) under `gravity` (m/s^2). On any error the
     /// buffer is left as it was:
-    /// - `CapacityExceeded` (nodes, springs; `NodeDegree` above [`MAX_DEGREE`] springs);
+    /// - `CapacityExceeded` (nodes, also above [`MAX_NODES`]; springs; `NodeDegree` above
+    ///   [`MAX_DEGREE`] springs);
     /// - `NonPositive(TimeStep)`, `NonFinite(Force)` for gravity;
     /// - `OutOfRange(Position)` for a node beyond +-64 m; `OutOfRange(RestLength)` for a
     ///   spring shorter than a quarter of the longest, or a repulsive spring (not supported);
@@ -202,7 +219,7 @@ impl<const N: usize, const S: usize> FixedBuffer<N, S> {
     /// ```
     pub fn convert(&mut self, mesh: &Mesh<'_>, dt: f32, gravity: Vec3) -> Result<(), Error> {
         let (n, s) = (mesh.node_count(), mesh.spring_count());
-        if n > N {
+        if n > N || n > MAX_NODES {
             return Err(Error::CapacityExceeded(Capacity::Nodes));
         }
         if s > S {
@@ -314,8 +331,8 @@ impl<const N: usize, const S: usize> FixedBuffer<N, S> {
 
         for (out, sp) in self.springs.iter_mut().zip(mesh.springs()) {
             *out = FixedSpring {
-                i: sp.i(),
-                j: sp.j(),
+                i_offset: 12 * sp.i(),
+                j_offset: 12 * sp.j(),
                 rest: rest_units(sp) as u16,
                 stiffness: to_fixed(sp.stiffness() * dt * dt, kappa).unwrap_or(0) as u16,
                 damping: to_fixed(sp.damping() * dt, kappa).unwrap_or(0) as u16,

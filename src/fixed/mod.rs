@@ -23,7 +23,7 @@
 //! length (rest lengths themselves within a factor of four of each other), so strains of -50%
 //! to +100% for the longest springs; neighbours parting at less than an eighth of the longest rest
 //! length a step (1.25 m/s for 1 cm springs at 1 kHz); nodes of at most 32 springs; meshes of
-//! up to 65,535 nodes within +-64 m. Leaving any of these is [`Error::Overflow`](crate::Error::Overflow),
+//! up to 5,461 nodes within +-64 m. Leaving any of these is [`Error::Overflow`](crate::Error::Overflow),
 //! never a silent wrap.
 //!
 //! ```
@@ -55,6 +55,6 @@ mod spring_loop;
 mod state;
 mod step;
 
-pub use mesh::{FixedBuffer, FixedMesh, FixedSpring, FixedWeight, MAX_DEGREE};
+pub use mesh::{FixedBuffer, FixedMesh, FixedSpring, FixedWeight, MAX_DEGREE, MAX_NODES};
 pub use state::FixedState;
 pub use step::{FixedForce, Method};

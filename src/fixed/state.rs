@@ -166,8 +166,8 @@ impl<const N: usize, const S: usize> FixedState<N, S> {
         let last = self.nodes.saturating_sub(1);
         for (r, sp) in self.r.iter_mut().zip(mesh.springs) {
             let (a, b) = (
-                self.x[(sp.i as usize).min(last)],
-                self.x[(sp.j as usize).min(last)],
+                self.x[(sp.i() as usize).min(last)],
+                self.x[(sp.j() as usize).min(last)],
             );
             let l = format::length_units(a, b, mesh.shift).max(1);
             *r = (((1u64 << INVERSE_BITS) + l / 2) / l).min(u32::MAX as u64) as u32;

@@ -12,10 +12,10 @@
 //!   R) / 2^27 = (l0 / l_before) (l - l_before) / l`, the step's change of length over the
 //!   length, where `l - l_before` is `dl/dt dt` (exactly the velocity along the spring for
 //!   semi-implicit Euler's positions, the central difference for position Verlet's half
-//!   steps). The factor `l0 / l_before` makes the damping `c (l0 / l) dl/dt`: 10% weaker at 10%
-//!   strain. No velocity is read, and no product of it;
-//! - `a = K (1 - rho) / 2^9 + C rate / 2^6` (`1 - rho` and `rate` to 2^-15, `K` and `C` 15
-//!   bits), and the force `a d / 2^16` comes from two products, the upper and the lower 16
+//!   steps); times `2 - l0 / l_before`, which takes the factor `l0 / l_before` off to first
+//!   order (1% left at 10% strain, 9% at 30%). No velocity is read, and no product of it;
+//! - `a = K (1 - rho) / 2^10 + C rate / 2^8` (`1 - rho` to 2^-16 and `rate` to 2^-14, `K` and
+//!   `C` 15 bits; `rho < 2` keeps `K (1 - rho)` below 2^31), and the force `a d / 2^16` comes from two products, the upper and the lower 16
 //!   bits of `a`, so that it keeps `a`'s precision.
 //!
 //! The returned check word collects, ORed, each value that must stay in its range, offset to
@@ -63,11 +63,11 @@ pub(crate) fn first_out_of_range(
 ) -> Option<u16> {
     let last = x.len().checked_sub(1)?;
     springs.iter().zip(r).find_map(|(s, &r0)| {
-        let (i, j) = ((s.i as usize).min(last), (s.j as usize).min(last));
+        let (i, j) = ((s.i() as usize).min(last), (s.j() as usize).min(last));
         let half = (1i32 << shift) >> 1;
         let d = [0, 1, 2].map(|c| x[j][c].wrapping_sub(x[i][c]).wrapping_add(half) >> shift);
         let bad = d.iter().any(|v| v.unsigned_abs() >= 1 << 15)
             || (s.rest as u32).wrapping_mul(r0) >= 1 << 28;
-        bad.then_some(s.i)
+        bad.then_some(s.i())
     })
 }

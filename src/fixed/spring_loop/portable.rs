@@ -22,7 +22,7 @@ pub(crate) unsafe fn accumulate(
     let mut check = 0u32;
     let half = (1i32 << shift) >> 1;
     for (s, rk) in springs.iter().zip(r.iter_mut()) {
-        let (i, j) = (s.i as usize, s.j as usize);
+        let (i, j) = ((s.i_offset / 12) as usize, (s.j_offset / 12) as usize);
         // SAFETY: the caller's bounds.
         let (xi, xj) = unsafe { (x.get_unchecked(i), x.get_unchecked(j)) };
         // Scalars, not arrays: the compiler keeps them in registers on the Cortex-M0.
@@ -46,8 +46,11 @@ pub(crate) unsafe fn accumulate(
             as u32
             | rho >> 12;
         let strain = (1i32 << 27).wrapping_sub(rho as i32);
-        let a = ((s.stiffness as i32).wrapping_mul(strain >> 12) >> 9)
-            .wrapping_add((s.damping as i32).wrapping_mul(rate >> 15) >> 6);
+        // rate / rho_before, to first order: rate (2 - rho_before).
+        let inverse = (1u32 << 28).wrapping_sub(rho.wrapping_add(rate as u32)) as i32;
+        let rate = (rate >> 13).wrapping_mul(inverse >> 14) >> 13;
+        let a = ((s.stiffness as i32).wrapping_mul(strain >> 11) >> 10)
+            .wrapping_add((s.damping as i32).wrapping_mul(rate) >> 8);
         let (a_hi, a_lo) = (a >> 16, a & 0xffff);
         let fx = a_hi
             .wrapping_mul(dx)

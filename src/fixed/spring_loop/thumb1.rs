@@ -5,10 +5,10 @@
 //! results are its bits (the fixed-point golden hashes, computed on the host by the Rust loop
 //! and under QEMU's microbit by this one, show it). Why assembly: on the M0's eight low
 //! registers LLVM spills the loop's values and rebuilds its constants every spring. Here a
-//! spring is 147 instructions: 11 for the node offsets, 20 for the vector `d` (its components
-//! kept on the stack for the force), 10 for its range check, 6 for `l^2`, 27 for the two Newton
-//! steps and the kept inverse length, 23 for the strain and damping terms and `a`, 18 for the
-//! force, 23 to add it into both nodes and 6 for the loop (147).
+//! spring is 148 instructions: 5 for the node offsets (the table keeps 12 i and 12 j), 20 for
+//! the vector `d` (its components kept on the stack for the force), 10 for its range check, 6
+//! for `l^2`, 27 for the two Newton steps and the kept inverse length, 30 for the strain and
+//! damping terms and `a`, 18 for the force, 23 to add it into both nodes and 6 for the loop.
 
 #![allow(unsafe_code)]
 
@@ -51,7 +51,7 @@ pub(crate) unsafe fn accumulate(
     };
     // SAFETY: the springs' nodes index x and f (the caller's bounds), count springs and
     // inverse lengths are in their slices, f is borrowed exclusively; FixedSpring is repr(C):
-    // i, j, rest, stiffness, damping, pad as u16, 12 bytes.
+    // i_offset, j_offset, rest, stiffness, damping, pad as u16, 12 bytes.
     unsafe {
         let s = springs.as_ptr();
         spring_loop(s, s.add(count), r.as_mut_ptr(), &mut ctx);
@@ -101,16 +101,10 @@ unsafe extern "C" fn spring_loop(
         "bne 2f",
         "b 3f",
         "2:",
-        // Node offsets 12 i, 12 j.
+        // Node offsets 12 i, 12 j, as the table keeps them.
         "mov r0, r8",
         "ldrh r1, [r0, #0]",
         "ldrh r2, [r0, #2]",
-        "lsls r3, r1, #1",
-        "adds r1, r1, r3",
-        "lsls r1, r1, #2",
-        "lsls r3, r2, #1",
-        "adds r2, r2, r3",
-        "lsls r2, r2, #2",
         "str r1, [sp, #0]",
         "str r2, [sp, #4]",
         // d = (x_j - x_i + half) >> S.
@@ -193,18 +187,26 @@ unsafe extern "C" fn spring_loop(
         "mov r4, r12",
         "orrs r4, r3",
         "mov r12, r4",
-        // a = ((K ((2^27 - rho) >> 12)) >> 9) + ((C (rate >> 15)) >> 6).
+        // a = ((K ((2^27 - rho) >> 11)) >> 10) + ((C rate') >> 8), where
+        // rate' = ((rate >> 13) ((2^28 - (rho + rate)) >> 14)) >> 13.
         "movs r3, #1",
         "lsls r3, r3, #27",
         "subs r3, r3, r2",
-        "asrs r3, r3, #12",
+        "asrs r3, r3, #11",
         "ldrh r4, [r1, #6]",
         "muls r4, r3, r4",
-        "asrs r4, r4, #9",
-        "asrs r0, r0, #15",
+        "asrs r4, r4, #10",
+        "adds r3, r2, r0",
+        "movs r5, #1",
+        "lsls r5, r5, #28",
+        "subs r5, r5, r3",
+        "asrs r5, r5, #14",
+        "asrs r0, r0, #13",
+        "muls r0, r5, r0",
+        "asrs r0, r0, #13",
         "ldrh r5, [r1, #8]",
         "muls r5, r0, r5",
-        "asrs r5, r5, #6",
+        "asrs r5, r5, #8",
         "adds r4, r4, r5",
         "asrs r5, r4, #16",
         "uxth r4, r4",
