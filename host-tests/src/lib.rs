@@ -11,6 +11,7 @@ pub mod forces;
 pub mod golden;
 pub mod haptic;
 pub mod import;
+pub mod lattice;
 pub mod reference;
 pub mod report;
 pub mod scenario;

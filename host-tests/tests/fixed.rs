@@ -7,12 +7,12 @@
 //! nothing changed.
 
 use springmesh::fixed::{FixedBuffer, FixedForce, FixedMesh, FixedState, Method};
-use springmesh::mesh::{Mesh, Split, TetBox};
+use springmesh::mesh::{Mesh, Split};
 use springmesh::{
-    Error, Integrator, Loads, Material, Model, PositionVerlet, Probe, ProbeSettings,
-    SemiImplicitEuler, State, Tool, Vec3,
+    Error, Integrator, Loads, Model, PositionVerlet, Probe, SemiImplicitEuler, State, Tool, Vec3,
 };
 use springmesh_host_tests::forces::forces_f64;
+use springmesh_host_tests::lattice::{lattice, probe_settings};
 use springmesh_host_tests::scenario;
 
 const N: usize = 200;
@@ -183,20 +183,6 @@ fn compare(
     found
 }
 
-/// A 6 x 3 x 3 cell liver box, 1 cm cells, standing on its pinned base under gravity.
-fn lattice(split: Split) -> (Box<Model<N, S, 0>>, TetBox) {
-    let b = TetBox::new([6, 3, 3], 0.01, split);
-    let mut m: Box<Model<N, S, 0>> = Box::new(Model::new());
-    b.build(&Material::LIVER, &mut *m.edit()).unwrap();
-    for i in 0..=6 {
-        for j in 0..=3 {
-            m.pin(b.node_at(i, j, 0).unwrap()).unwrap();
-        }
-    }
-    m.set_gravity(Vec3::new(0.0, 0.0, -9.81)).unwrap();
-    (m, b)
-}
-
 #[test]
 fn fixed_forces_and_displacements_follow_on_the_liver_lattices_under_a_probe() {
     let dt = 1.0e-3;
@@ -207,15 +193,7 @@ fn fixed_forces_and_displacements_follow_on_the_liver_lattices_under_a_probe() {
             let top = Vec3::new(0.03, 0.01, 0.03);
             let watched = b.node_at(3, 1, 3).unwrap();
             let mut m = m;
-            let k = 0.5 * m.max_coupling_stiffness(dt, 0.01);
-            let settings = ProbeSettings {
-                stiffness: k,
-                damping: 0.01,
-                max_force: 5.0,
-                max_slew: 100.0,
-                dt,
-                device_dt: dt,
-            };
+            let settings = probe_settings(&mut m, dt);
             // Two probes, one a run: each keeps its own coupling state.
             let mut probes: [Probe<16>; 2] = [
                 m.new_probe(settings).unwrap(),

@@ -3,26 +3,15 @@
 //! safe where a kept length is stale or a spring collapses.
 
 use springmesh::integrate::{Explicit, Refined};
-use springmesh::mesh::{Split, TetBox};
-use springmesh::{
-    Error, Integrator, Material, Model, PositionVerlet, ProbeSettings, SemiImplicitEuler, Tool,
-    Vec3,
-};
+use springmesh::mesh::Split;
+use springmesh::{Error, Integrator, Model, PositionVerlet, SemiImplicitEuler, Tool, Vec3};
 use springmesh_host_tests::forces::forces_f64;
+use springmesh_host_tests::lattice;
 
-/// A 6 x 3 x 3 cell liver box, 1 cm cells, standing on its pinned z = 0 face under gravity;
-/// and the middle of its top face (m).
+/// The lattice of `split` (`springmesh_host_tests::lattice`), and the middle of its top face
+/// (m), where the probe presses.
 fn lattice(split: Split) -> (Box<Model<112, 700, 324>>, Vec3) {
-    let b = TetBox::new([6, 3, 3], 0.01, split);
-    let mut m: Box<Model<112, 700, 324>> = Box::new(Model::new());
-    b.build(&Material::LIVER, &mut *m.edit()).unwrap();
-    for i in 0..=6 {
-        for j in 0..=3 {
-            m.pin(b.node_at(i, j, 0).unwrap()).unwrap();
-        }
-    }
-    m.set_gravity(Vec3::new(0.0, 0.0, -9.81)).unwrap();
-    (m, Vec3::new(0.03, 0.015, 0.03))
+    (lattice::lattice(split).0, Vec3::new(0.03, 0.015, 0.03))
 }
 
 fn distance(a: Vec3, b: [f64; 3]) -> f64 {
@@ -57,15 +46,7 @@ where
     let (mut m, top) = lattice(split);
     let mut refined: Refined<I, 700> = Refined::new(integrator.clone());
     let mut exact = integrator;
-    let k = 0.5 * m.max_coupling_stiffness(dt, 0.01);
-    let settings = ProbeSettings {
-        stiffness: k,
-        damping: 0.01,
-        max_force: 5.0,
-        max_slew: 100.0,
-        dt,
-        device_dt: dt,
-    };
+    let settings = lattice::probe_settings(&mut m, dt);
     let mut probe: springmesh::Probe<16> = m.new_probe(settings).unwrap();
     let radius = 0.004;
     let mut out = Comparison::default();
