@@ -11,11 +11,11 @@ cargo build -q --release --bin springmesh-mps2-an386
 out=$(timeout 600 cargo run -q --release --bin springmesh-mps2-an386)
 echo "$out"
 echo "$out" | grep -q '^done, 0 failures$'
-if ! diff <(echo "$out" | grep '^hash ') <(grep -vE '^hash (haptic|fixed_[a-z]+) ' "$golden"); then
+if ! diff <(echo "$out" | grep '^hash ') <(grep -E '^hash (square|tet|lobe|contact) ' "$golden"); then
   echo "firmware hashes differ from $golden" >&2
   exit 1
 fi
-echo "firmware hashes equal the host's golden hashes ($(echo "$out" | grep -c '^hash ') scenarios; the haptic rows are the STM32F405's, the fixed_ ones the micro:bit's)"
+echo "firmware hashes equal the host's golden rows of its scenarios ($(echo "$out" | grep -c '^hash ') rows; the haptic rows are the STM32F405's, the fixed_ ones the micro:bit's)"
 echo "$out" | grep '^instructions ' > target/instructions.txt
 
 echo "== stack: every frame under 1 KiB, and the painted peaks reported"

@@ -19,9 +19,9 @@ cargo build -q --release --features defmt
 read -r dt dr dd db < <(sections)
 cargo build -q --release
 read -r text rodata data bss < <(sections)
-begin=$(arm-none-eabi-nm "$elf" | awk '$3=="tick_begin"{print $1}')
-end=$(arm-none-eabi-nm "$elf" | awk '$3=="tick_end"{print $1}')
-step=$(arm-none-eabi-nm "$elf" | awk '$3=="step_begin"{print $1}')
+begin=$(arm-none-eabi-nm "$elf" | awk '$3=="count_begin"{print $1}')
+end=$(arm-none-eabi-nm "$elf" | awk '$3=="count_end"{print $1}')
+step=$(arm-none-eabi-nm "$elf" | awk '$3=="count_split"{print $1}')
 out=$(timeout 600 qemu-system-arm -machine netduinoplus2 -nographic \
   -semihosting-config enable=on,target=native -icount shift=4,sleep=off \
   -plugin "$plugin,mark=0x$begin,mark=0x$end,mark=0x$step,out=target/ticks.hits" -kernel "$elf" | tr -d '\r')

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Instructions and estimated Cortex-M4F cycles of every haptic tick, from a QEMU run with the
-instruction-counting plugin on the markers `tick_begin`, `tick_end` and `step_begin` (in that
-order of mark= arguments):
+instruction-counting plugin on the markers `count_begin`, `count_end` and `count_split` (in
+that order of mark= arguments; the split starts the step):
 
     python3 ticks.py ELF HITS [--markdown]
 
@@ -23,7 +23,7 @@ BUDGET = 168_000
 
 
 def ticks(path):
-    """(tick, step) instructions of every tick: begin to end, and step_begin to end."""
+    """(tick, step) instructions of every tick: begin to end, and split to end."""
     out, start, step = [], None, None
     for marker, n in pair.hits(path):
         if marker == 0:

@@ -85,16 +85,11 @@ struct FixedPush {
 
 /// FNV-1a over the bits of every position and half-step displacement.
 pub fn hash(s: &FixedState<NODES, SPRINGS>) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for i in 0..s.node_count() as u16 {
-        for v in s.fixed_position(i).iter().chain(&s.fixed_half_step(i)) {
-            for byte in v.to_le_bytes() {
-                h ^= byte as u64;
-                h = h.wrapping_mul(0x0000_0100_0000_01b3);
-            }
-        }
-    }
-    h
+    let words = (0..s.node_count() as u16).flat_map(|i| {
+        let (x, h) = (s.fixed_position(i), s.fixed_half_step(i));
+        [x[0], x[1], x[2], h[0], h[1], h[2]].map(|v| v as u32)
+    });
+    crate::golden::fnv1a(words)
 }
 
 /// The square scenario's hash under `method`.

@@ -176,13 +176,22 @@ pub type TetScenario =
 
 /// FNV-1a over the bits of every position and velocity.
 pub fn hash<const N: usize>(s: &State<N>) -> u64 {
+    let words = s
+        .positions()
+        .iter()
+        .chain(s.velocities())
+        .flat_map(|v| [v.x, v.y, v.z])
+        .map(f32::to_bits);
+    fnv1a(words)
+}
+
+/// FNV-1a over the little-endian bytes of `words`: the golden hashes' one hash.
+pub fn fnv1a(words: impl Iterator<Item = u32>) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for v in s.positions().iter().chain(s.velocities()) {
-        for b in [v.x, v.y, v.z] {
-            for byte in b.to_bits().to_le_bytes() {
-                h ^= byte as u64;
-                h = h.wrapping_mul(0x0000_0100_0000_01b3);
-            }
+    for w in words {
+        for byte in w.to_le_bytes() {
+            h ^= byte as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
         }
     }
     h

@@ -18,6 +18,9 @@ mod fixed_golden;
 #[allow(dead_code)]
 mod golden;
 mod haptic;
+#[path = "../../../host-tests/tools/qemu-insn-count/markers.rs"]
+#[allow(dead_code)]
+mod markers;
 #[path = "../../mps2-an386/src/stack.rs"]
 #[allow(dead_code)]
 mod stack;
@@ -26,22 +29,7 @@ mod timing;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
 use fixed_golden::FixedScenario;
-
-/// Marks the start of a counted call for the instruction-counting plugin.
-#[no_mangle]
-#[inline(never)]
-pub extern "C" fn count_begin() {
-    cortex_m::asm::nop();
-}
-
-/// Marks the end of a counted call (two NOPs: a body unlike `count_begin`'s, so that the
-/// linker does not fold the two into one address).
-#[no_mangle]
-#[inline(never)]
-pub extern "C" fn count_end() {
-    cortex_m::asm::nop();
-    cortex_m::asm::nop();
-}
+use markers::{count_begin, count_end};
 
 #[entry]
 fn main() -> ! {

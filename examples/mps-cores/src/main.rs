@@ -6,7 +6,7 @@
 //! then the haptic scenario of the STM32F405 firmware (the coarse baked lobe, the probe
 //! pressing) ticks 3 times and its step and a whole tick (touch and step) are counted.
 //! Before each counted call the firmware prints a line naming it; the call runs between the
-//! markers [`count_begin`] and [`count_end`], whose hits QEMU's instruction-counting plugin
+//! markers `count_begin` and `count_end` (`host-tests/tools/qemu-insn-count/markers.rs`), whose hits QEMU's instruction-counting plugin
 //! logs (`host-tests/tools/qemu-insn-count`); `count.sh` pairs the two and fits.
 //! Without the plugin it runs as a plain check that every step succeeds on that core.
 #![no_std]
@@ -20,6 +20,9 @@ mod golden;
 #[path = "../../../host-tests/src/haptic.rs"]
 #[allow(dead_code)]
 mod haptic;
+#[path = "../../../host-tests/tools/qemu-insn-count/markers.rs"]
+#[allow(dead_code)]
+mod markers;
 #[path = "../../mps2-an386/src/timing.rs"]
 mod timing;
 #[path = "../../mps2-an386/src/timing_mesh.rs"]
@@ -29,6 +32,7 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
 use golden::Scenario;
 use haptic::Haptic;
+use markers::counted;
 use springmesh::mesh::SquareMesh;
 
 /// Storage for every timing mesh: the 40 x 20 square's nodes and springs, the box's
@@ -39,31 +43,6 @@ type Timing =
 
 /// The explicit integrators, as indices into `golden::METHODS`.
 const EXPLICIT: [usize; 6] = [0, 1, 2, 3, 7, 8];
-
-/// Marks the start of a counted call for the instruction-counting plugin.
-#[no_mangle]
-#[inline(never)]
-pub extern "C" fn count_begin() {
-    cortex_m::asm::nop();
-}
-
-/// Marks the end of a counted call (two NOPs: a body unlike `count_begin`'s, so that the
-/// linker does not fold the two into one address).
-#[no_mangle]
-#[inline(never)]
-pub extern "C" fn count_end() {
-    cortex_m::asm::nop();
-    cortex_m::asm::nop();
-}
-
-/// Runs `f` between the markers.
-#[inline(always)]
-fn counted<R>(f: impl FnOnce() -> R) -> R {
-    count_begin();
-    let r = f();
-    count_end();
-    r
-}
 
 #[entry]
 fn main() -> ! {

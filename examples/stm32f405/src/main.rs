@@ -29,6 +29,9 @@ mod golden;
 #[path = "../../../host-tests/src/haptic.rs"]
 #[allow(dead_code)]
 mod haptic;
+#[path = "../../../host-tests/tools/qemu-insn-count/markers.rs"]
+#[allow(dead_code)]
+mod markers;
 mod report;
 #[path = "../../mps2-an386/src/stack.rs"]
 #[allow(dead_code)]

@@ -3,12 +3,13 @@
 //! that ran late (SysTick wrapped again before the tick ended), and keeps the worst cycle
 //! counts of a tick and of its step (DWT).
 //!
-//! Each tick runs between the markers [`tick_begin`] and [`tick_end`], its step after
-//! [`step_begin`], so that QEMU's instruction-counting plugin (`report.sh`) can count every
-//! tick and step exactly.
+//! Each tick runs between the markers `count_begin` and `count_end`, its step after
+//! `count_split` (`host-tests/tools/qemu-insn-count/markers.rs`), so that QEMU's
+//! instruction-counting plugin (`report.sh`) can count every tick and step exactly.
 
 use crate::cycles;
 use crate::haptic::{self, Haptic};
+use crate::markers::{count_begin, count_end, count_split};
 use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::SYST;
@@ -55,31 +56,6 @@ static mut TICKER: Ticker = Ticker {
 };
 /// Ticks run so far: the handler's count, which `run` waits on.
 static TICKS_RUN: AtomicU32 = AtomicU32::new(haptic::TICKS);
-
-/// Marks a tick's start for the instruction-counting plugin.
-#[no_mangle]
-#[inline(never)]
-pub extern "C" fn tick_begin() {
-    cortex_m::asm::nop();
-}
-
-/// Marks a tick's end for the instruction-counting plugin (two NOPs: a body unlike
-/// `tick_begin`'s, so that the linker does not fold the two into one address).
-#[no_mangle]
-#[inline(never)]
-pub extern "C" fn tick_end() {
-    cortex_m::asm::nop();
-    cortex_m::asm::nop();
-}
-
-/// Marks the start of a tick's mesh step, after the probe's touch (three NOPs).
-#[no_mangle]
-#[inline(never)]
-pub extern "C" fn step_begin() {
-    cortex_m::asm::nop();
-    cortex_m::asm::nop();
-    cortex_m::asm::nop();
-}
 
 /// Runs the haptic loop on `mesh` with integrator `method` (an index into
 /// [`haptic::METHODS`]): sets it up, starts SysTick at 1 kHz of a `sysclk` Hz core clock,
@@ -133,14 +109,14 @@ fn SysTick() {
     let Some(mesh) = t.mesh else {
         return;
     };
-    tick_begin();
+    count_begin();
     let t0 = cycles::now();
     let touched = t.haptic.touch(&mesh, k);
     let t1 = cycles::now();
-    step_begin();
+    count_split();
     let stepped = t.haptic.step(&mesh);
     let t2 = cycles::now();
-    tick_end();
+    count_end();
     let r = &mut t.run;
     r.worst_tick = r.worst_tick.max(t2.wrapping_sub(t0));
     r.worst_step = r.worst_step.max(t2.wrapping_sub(t1));
