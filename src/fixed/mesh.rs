@@ -48,8 +48,9 @@ pub struct FixedWeight {
     pub mantissa: u16,
     /// The shift after the product's upper 16 bits: 0 to 31.
     pub shift: u8,
-    /// Padding, zero.
-    pub pad: u8,
+    /// 0xff for a free node, 0 for a pinned one: sign-extended, the mask that lets gravity
+    /// act on free nodes only, set once here rather than found every step.
+    pub free: u8,
 }
 
 /// The converted tables a fixed-point step reads, borrowed from a [`FixedBuffer`]: only a
@@ -159,7 +160,7 @@ impl<const N: usize, const S: usize> FixedBuffer<N, S> {
             weights: [FixedWeight {
                 mantissa: 0,
                 shift: 0,
-                pad: 0,
+                free: 0,
             }; N],
             rest: [[0; 3]; N],
             nodes: 0,
@@ -378,6 +379,6 @@ fn weight(w: f32, unit: i32) -> Option<FixedWeight> {
     Some(FixedWeight {
         mantissa: m as u16,
         shift: (shift - 16) as u8,
-        pad: 0,
+        free: 0xff,
     })
 }

@@ -40,7 +40,7 @@ pub(crate) fn kick_drift<const DRIFTS: i32>(
     let round = (1 << extra) >> 1;
     for (((w, x), h), f) in weights.iter().zip(x).zip(h).zip(f) {
         let m = w.mantissa as u32;
-        let free = -((m != 0) as i32);
+        let free = w.free as i8 as i32;
         let shift = w.shift as u32;
         let half = (1i32 << shift) >> 1;
         let kick = |fc: i32| -> i32 {
