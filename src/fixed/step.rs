@@ -30,9 +30,9 @@ impl Method {
     /// Advances `state` by one step of the mesh's `dt` under its gravity and the point
     /// `loads`. Refused, nothing changed: `StateMismatch` (the state was reset for another
     /// mesh), `IndexOutOfRange` (a load's node), `OutOfRange(Force)` (a load of 2^24 units or
-    /// more). After the step: `Overflow { node }` when a value left its format (see
-    /// [`spring_loop`](super) and [`format`](super::format)); the state is then not to be used
-    /// further without a reset.
+    /// more). After the step: `Overflow { node }` when a value left its range (the ranges are
+    /// in the [module doc](super) and in [`format`](super::format)); the state is then not to
+    /// be used further without a reset.
     pub fn step<const N: usize, const S: usize>(
         self,
         mesh: &FixedMesh<'_>,
