@@ -158,7 +158,7 @@ pub fn static_solve<const N: usize, const S: usize, const T: usize>(
     let free: Vec<bool> = model.inverse_masses().iter().map(|w| *w != 0.0).collect();
     let stiffness = stiffness::Stiffness::new(model);
     let apply = |u: &[[f64; 3]]| -> Vec<[f64; 3]> {
-        let mut out = stiffness.apply(None, u);
+        let mut out = stiffness.apply(1.0, u);
         for (o, f) in out.iter_mut().zip(&free) {
             if !f {
                 *o = [0.0; 3];

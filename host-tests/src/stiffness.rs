@@ -80,9 +80,9 @@ impl Stiffness {
         self.tets.iter().map(|t| 1.0 / t.1).sum()
     }
 
-    /// `K u` (N, `u` in m), with every volume term of stiffness `beta` (Pa) or, without it,
-    /// its own.
-    pub fn apply(&self, beta: Option<f64>, u: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    /// `K u` (N, `u` in m), with every volume term's stiffness times `factor` (1 for the
+    /// mesh's own).
+    pub fn apply(&self, factor: f64, u: &[[f64; 3]]) -> Vec<[f64; 3]> {
         let mut out = vec![[0.0; 3]; self.n];
         for &(i, j, k, nv) in &self.springs {
             let du: f64 = (0..3).map(|a| (u[j][a] - u[i][a]) * nv[a]).sum();
@@ -92,7 +92,7 @@ impl Stiffness {
             }
         }
         for (nodes, inv_v0, g, own) in &self.tets {
-            let k_v = beta.unwrap_or(*own);
+            let k_v = factor * own;
             if k_v == 0.0 {
                 continue;
             }

@@ -121,3 +121,69 @@ pub fn fit(
         volume_ratio: (axial + ey + ez) / axial,
     }
 }
+
+/// The apparent E and nu of a bar of `length` (m) along x from the displacements `u` (m) of its
+/// nodes under a traction of `TRACTION E`, read from its tetrahedra: each one's strain (its
+/// displacements are linear inside it), averaged by volume over those whose centroids lie in
+/// the middle third for the axial strain and within an eighth of the length of the middle
+/// section for the lateral ones. The mean strain over a region, where [`fit`] weighs every node
+/// alike: on an irregular mesh most nodes lie on the surface (three in four on TetGen's bar)
+/// and the two differ.
+pub fn mean_strain(
+    rest: &[Vec3],
+    tetrahedra: &[[u16; 4]],
+    u: &[[f64; 3]],
+    length: f64,
+    youngs_modulus: f32,
+) -> Apparent {
+    let mut axial = (0.0f64, 0.0f64);
+    let mut lateral = (0.0f64, 0.0f64, 0.0f64);
+    for t in tetrahedra {
+        let x = t.map(|i| {
+            let p = rest[i as usize];
+            [p.x as f64, p.y as f64, p.z as f64]
+        });
+        let (g, volume) = gradient(x, t.map(|i| u[i as usize]));
+        let cx = (x[0][0] + x[1][0] + x[2][0] + x[3][0]) / 4.0;
+        if (length / 3.0..=2.0 * length / 3.0).contains(&cx) {
+            axial.0 += volume * g[0][0];
+            axial.1 += volume;
+        }
+        if (cx - length / 2.0).abs() <= length / 8.0 {
+            lateral.0 += volume * g[1][1];
+            lateral.1 += volume * g[2][2];
+            lateral.2 += volume;
+        }
+    }
+    let axial = axial.0 / axial.1;
+    let (ey, ez) = (lateral.0 / lateral.2, lateral.1 / lateral.2);
+    Apparent {
+        youngs_modulus: TRACTION as f64 * youngs_modulus as f64 / axial,
+        poissons_ratio: -(ey + ez) / (2.0 * axial),
+        volume_ratio: (axial + ey + ez) / axial,
+    }
+}
+
+/// The displacement gradient `G[c][a] = du_c / dx_a` inside a tetrahedron with corners `x` (m)
+/// and corner displacements `u` (m), where the displacement is linear, and its volume (m^3).
+pub fn gradient(x: [[f64; 3]; 4], u: [[f64; 3]; 4]) -> ([[f64; 3]; 3], f64) {
+    let d = [1, 2, 3].map(|a| [0, 1, 2].map(|c| x[a][c] - x[0][c]));
+    let du = [1, 2, 3].map(|a| [0, 1, 2].map(|c| u[a][c] - u[0][c]));
+    let det = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    // The rows of D are the edges d_a, and D G^T = [du]: each column of G^T by Cramer's rule.
+    let v6 = det(d);
+    let g = [0, 1, 2].map(|c| {
+        [0, 1, 2].map(|along| {
+            let mut m = d;
+            for a in 0..3 {
+                m[a][along] = du[a][c];
+            }
+            det(m) / v6
+        })
+    });
+    (g, v6.abs() / 6.0)
+}

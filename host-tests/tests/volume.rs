@@ -5,7 +5,7 @@
 
 use springmesh::mesh::{MeshBuffer, Split, TetBox};
 use springmesh::{Error, Material, Model, Param, PositionVerlet, Vec3};
-use springmesh_host_tests::stretch::{bar, fit, Apparent, BAR, CELL};
+use springmesh_host_tests::stretch::{bar, fit, mean_strain, Apparent, BAR, CELL};
 use springmesh_host_tests::{static_solve, verlet_stable};
 
 /// The bar of `split` in `material`, stretched: measured away from the lateral faces (one
@@ -329,13 +329,15 @@ fn volume_probe_press_slope_matches_the_static_stiffness_at_nu_0_45() {
 }
 
 #[test]
-#[ignore = "open (issue 17): on TetGen's irregular bar the calibration leaves E about 10% low and \
-            nu 0.02 to 0.05 high (README, 'Tissue that keeps its volume')"]
 fn volume_tetgen_bar_takes_the_materials_youngs_modulus_and_poissons_ratio() {
-    // The 16 x 4 x 4 cm bar meshed by TetGen as the lobe is (host-tests/data/bar.poly:
+    // The 16 x 4 x 4 cm bar meshed by TetGen as the coarse lobe is (host-tests/data/bar.poly:
     // `tetgen -pq1.6/15a3e-7`, 800 nodes, 2819 tetrahedra) and built as `bake` builds it: its
-    // volume terms set from its relaxed response (homogenize). Pulled by 2e-3 E over its far
-    // face, each face triangle's area in thirds to its corners.
+    // springs and volume terms fitted tetrahedron by tetrahedron, then scaled by its relaxed
+    // response (homogenize). Pulled by 2e-3 E over its far face, each face triangle's area in
+    // thirds to its corners. Three in four of its nodes lie on the surface, so the strains are
+    // the tetrahedra's, averaged by volume over the middle third and the middle section
+    // (`mean_strain`); `fit`'s nodal least squares, which weighs each node alike, is printed
+    // beside them.
     use springmesh_host_tests::bake;
     use springmesh_host_tests::import::{read_tetgen, Limits};
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
@@ -401,17 +403,81 @@ fn volume_tetgen_bar_takes_the_materials_youngs_modulus_and_poissons_ratio() {
             0.0,
             material.youngs_modulus,
         );
-        let e = inside.youngs_modulus / material.youngs_modulus as f64;
+        let tets: Vec<[u16; 4]> = m.tetrahedra().iter().map(|t| t.nodes()).collect();
+        let mean = mean_strain(
+            m.rest_positions(),
+            &tets,
+            &u,
+            length,
+            material.youngs_modulus,
+        );
+        let e = mean.youngs_modulus / material.youngs_modulus as f64;
         println!(
-            "volume TetGen bar, nu {nu:?}: apparent E {e:.3} E, nu {:.3} (over the whole section {:.3})",
-            inside.poissons_ratio, whole.poissons_ratio
+            "volume TetGen bar, nu {nu:?}: apparent E {e:.3} E, nu {:.3} (nodal fits: E {:.3} E, \
+             nu {:.3} inside, {:.3} over the whole section)",
+            mean.poissons_ratio,
+            inside.youngs_modulus / material.youngs_modulus as f64,
+            inside.poissons_ratio,
+            whole.poissons_ratio
         );
         if let Some(nu) = nu {
             assert!((e - 1.0).abs() <= 0.05, "nu {nu}: E {e}");
             assert!(
-                (inside.poissons_ratio - nu as f64).abs() <= 0.02,
-                "nu {nu}: {inside:?}"
+                (mean.poissons_ratio - nu as f64).abs() <= 0.02,
+                "nu {nu}: {mean:?}"
             );
+        }
+    }
+}
+
+#[test]
+fn volume_baked_lobe_takes_the_materials_youngs_modulus_and_poissons_ratio_on_each_axis() {
+    // The sample lobe (host-tests/data/lobe.1, 840 nodes) built as `bake --poissons-ratio`
+    // builds it. A lobe cannot be stretched like a bar, but a uniform stress on its free
+    // surface strains a homogeneous isotropic body uniformly whatever its shape: pulled along
+    // each axis, each should show E, and its two lateral axes nu on average. The calibration
+    // sets only the means over the three axes, so each axis on its own is a check.
+    use springmesh_host_tests::bake;
+    use springmesh_host_tests::homogenize::axes;
+    use springmesh_host_tests::import::{read_tetgen, Limits};
+    // The coarse lobe (139 nodes, two or three tetrahedra through) is printed, not asserted:
+    // at that size it is a structure more than a material.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
+    for (name, checked) in [("lobe", true), ("lobe_coarse", false)] {
+        let mesh = read_tetgen(
+            &dir.join(format!("{name}.1.node")),
+            &dir.join(format!("{name}.1.ele")),
+            Limits::default(),
+        )
+        .unwrap();
+        for nu in [None, Some(0.25f32), Some(0.35), Some(0.45)] {
+            let material = match nu {
+                None => Material::LIVER,
+                Some(n) => Material::LIVER.with_poissons_ratio(n).with_volume_term(),
+            };
+            let m = bake::build(&mesh, &material, bake::Pins::NONE).unwrap();
+            let a = axes(&*m);
+            let e = a.map(|(e, _)| e / material.youngs_modulus as f64);
+            let lateral = a.map(|(_, n)| 0.5 * (n[0] + n[1]));
+            let mean_e = e.iter().sum::<f64>() / 3.0;
+            let mean_nu = lateral.iter().sum::<f64>() / 3.0;
+            println!(
+            "volume {name}, nu {nu:?}: E along x, y, z {:.3} {:.3} {:.3} E (mean {mean_e:.3}), \
+             nu {:.3} {:.3} {:.3} (mean {mean_nu:.3})",
+            e[0], e[1], e[2], lateral[0], lateral[1], lateral[2]
+        );
+            if let (Some(nu), true) = (nu, checked) {
+                assert!((mean_e - 1.0).abs() <= 0.05, "nu {nu}: E {e:?}");
+                assert!((mean_nu - nu as f64).abs() <= 0.02, "nu {nu}: {lateral:?}");
+                for (&ea, &na) in e.iter().zip(&lateral) {
+                    assert!((na - nu as f64).abs() <= 0.02, "nu {nu}: {lateral:?}");
+                    // At 0.25 the lobe's fitted springs alone contract more than asked (0.263)
+                    // and are blended back toward Lloyd's, which are anisotropic.
+                    if nu >= 0.35 {
+                        assert!((ea - 1.0).abs() <= 0.05, "nu {nu}: E {e:?}");
+                    }
+                }
+            }
         }
     }
 }
