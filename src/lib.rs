@@ -131,6 +131,7 @@ pub mod state;
 mod summary;
 pub mod tetrahedron;
 pub mod volume;
+mod volume_loop;
 
 pub use error::{Capacity, Error, Param};
 pub use integrate::{

@@ -12,6 +12,7 @@ pub const MIN_QUALITY: f32 = 1.0e-3;
 /// ([`VolumeTerm`](crate::volume::VolumeTerm)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[repr(C)]
 pub struct Tetrahedron {
     pub(crate) nodes: [u16; 4],
     /// Rest volume (m^3).

@@ -14,7 +14,9 @@
 //! Its damper, of `c` (Pa s), resists the rate of change of the volume the same way:
 //! `F_a = -(c (dV/dt) / V0) dV/dx_a`, and `dD/dt = sum_b g_b . v_b`, so it adds
 //! `c (dD/dt) / (36 V0)` to `s`. The builders give it the springs' damping rule (a
-//! Kelvin-Voigt bulk viscosity `c = tau k`), which keeps explicit Euler's safe step.
+//! Kelvin-Voigt bulk viscosity `c = tau k`), which keeps explicit Euler's safe step. The
+//! explicit steps add both in the volume loop (`volume_loop`: Thumb-2 assembly on hard-float
+//! Cortex-M).
 //!
 //! In linear elasticity, a uniform strain `eps` changes the volume by `V0 tr(eps)` to first
 //! order, so the energy is `V0 k tr(eps)^2 / 2`: the term adds `k` to Lame's `lambda` and
@@ -35,6 +37,7 @@ use crate::tetrahedron::Tetrahedron;
 /// tetrahedron), which a mesh without volume terms does not have.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[repr(C)]
 pub struct VolumeTerm {
     /// Stiffness `k_v` (Pa): the energy `k_v (V - V0)^2 / (2 V0)`.
     pub stiffness: f32,
@@ -77,68 +80,6 @@ pub(crate) fn corners(t: &Tetrahedron, x: &[Vec3]) -> Option<[Vec3; 4]> {
         *x.get(c as usize)?,
         *x.get(d as usize)?,
     ])
-}
-
-/// Adds every volume term's forces (N) at positions `x` (m) and velocities `v` (m/s) into
-/// `f`. A loop over all tetrahedra, the same work for any state; tetrahedra without a term
-/// add zero. Written for the Cortex-M4F's registers: `g_0 = -(g_1 + g_2 + g_3)` is never
-/// formed, and the rate is `sum_a g_a . (v_a - v_0)`.
-///
-/// # Safety
-/// Every tetrahedron's nodes are below the lengths of `x`, `v` and `f`: a [`Mesh`]'s are
-/// below its node count (checked when it was built or lent), and a step's slices are that
-/// long (checked by its start).
-///
-/// [`Mesh`]: crate::Mesh
-#[allow(unsafe_code)]
-pub(crate) unsafe fn accumulate(
-    tets: &[Tetrahedron],
-    terms: &[VolumeTerm],
-    x: &[Vec3],
-    v: &[Vec3],
-    f: &mut [Vec3],
-) {
-    for (t, term) in tets.iter().zip(terms) {
-        let (a, b, c, d) = (
-            t.nodes[0] as usize,
-            t.nodes[1] as usize,
-            t.nodes[2] as usize,
-            t.nodes[3] as usize,
-        );
-        // SAFETY: the caller's bounds.
-        let (x0, x1, x2, x3, v0, v1, v2, v3) = unsafe {
-            (
-                *x.get_unchecked(a),
-                *x.get_unchecked(b),
-                *x.get_unchecked(c),
-                *x.get_unchecked(d),
-                *v.get_unchecked(a),
-                *v.get_unchecked(b),
-                *v.get_unchecked(c),
-                *v.get_unchecked(d),
-            )
-        };
-        let (e1, e2, e3) = (x1 - x0, x2 - x0, x3 - x0);
-        let g1 = e2.cross(e3);
-        let g2 = e3.cross(e1);
-        let g3 = e1.cross(e2);
-        let six_v = e1.dot(g1);
-        let rate = g1.dot(v1 - v0) + g2.dot(v2 - v0) + g3.dot(v3 - v0);
-        let v0 = t.rest_volume;
-        let s = (term.stiffness * (six_v - 6.0 * v0) + term.damping * rate) / (36.0 * v0);
-        // SAFETY: the caller's bounds; the four are distinct in a valid tetrahedron, and if
-        // not, the writes are still sequential.
-        unsafe {
-            let f0 = f.get_unchecked_mut(a);
-            *f0 = f0.mul_add(g1 + g2 + g3, s);
-            let f1 = f.get_unchecked_mut(b);
-            *f1 = f1.mul_add(g1, -s);
-            let f2 = f.get_unchecked_mut(c);
-            *f2 = f2.mul_add(g2, -s);
-            let f3 = f.get_unchecked_mut(d);
-            *f3 = f3.mul_add(g3, -s);
-        }
-    }
 }
 
 /// The volume terms' energy (J) at positions `x`.
