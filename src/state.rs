@@ -261,7 +261,14 @@ impl<const N: usize> State<N> {
             // against the mesh).
             #[allow(unsafe_code)]
             unsafe {
-                crate::volume_loop::accumulate(mesh.tets, mesh.volume, x, v, f)
+                crate::volume_loop::accumulate(
+                    mesh.tets,
+                    mesh.volume,
+                    mesh.has_volume_dampers(),
+                    x,
+                    v,
+                    f,
+                )
             };
         }
     }

@@ -55,12 +55,18 @@ impl VolumeTerm {
     }
 }
 
-/// True when some term of `terms` is not zero.
-pub(crate) fn any(terms: &[VolumeTerm]) -> bool {
-    terms.iter().any(|t| t.stiffness != 0.0 || t.damping != 0.0)
+/// Whether some term of `terms` is not zero, and whether some has a damper: one pass.
+pub(crate) fn scan(terms: &[VolumeTerm]) -> (bool, bool) {
+    terms.iter().fold((false, false), |(any, damped), t| {
+        (
+            any || t.stiffness != 0.0 || t.damping != 0.0,
+            damped || t.damping != 0.0,
+        )
+    })
 }
 
 /// `D = 6 V` and the gradients `g_a = dD/dx_a` of the tetrahedron at corners `x`.
+#[inline(always)]
 pub fn gradients(x: [Vec3; 4]) -> (f32, [Vec3; 4]) {
     let (e1, e2, e3) = (x[1] - x[0], x[2] - x[0], x[3] - x[0]);
     let g1 = e2.cross(e3);

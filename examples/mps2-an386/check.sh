@@ -11,7 +11,7 @@ cargo build -q --release --bin springmesh-mps2-an386
 out=$(timeout 600 cargo run -q --release --bin springmesh-mps2-an386)
 echo "$out"
 echo "$out" | grep -q '^done, 0 failures$'
-if ! diff <(echo "$out" | grep '^hash ') <(grep -E '^hash (square|tet|volume|lobe|contact) ' "$golden"); then
+if ! diff <(echo "$out" | grep '^hash ') <(grep -E '^hash (square|tet|volume|volume-undamped|lobe|contact) ' "$golden"); then
   echo "firmware hashes differ from $golden" >&2
   exit 1
 fi

@@ -114,8 +114,9 @@ elf=target/thumbv7em-none-eabihf/release/springmesh-mps2-an386
   echo "$out" | awk '/^instructions probe tick/ {printf "The haptic probe'"'"'s contact tick (scan of all %s nodes, coupling, limits) takes %s instructions on one tick and %s on another, on top of the mesh step.\n", $4, $8, $10}'
   echo
   echo "Volume terms (\`Material::with_volume_term\`): the two boxes counted again with them, the same"
-  echo "nodes and springs, so the difference is the tetrahedra's; the largest box from the fit above"
-  echo "(\`python3 volume.py target/instructions.txt\`). A volume term is 8 bytes beside its 12-byte"
+  echo "nodes and springs, so the difference is the tetrahedra's; with the liver's dampers (\`c_v = tau k_v\`)"
+  echo "and without (damping by ratio: the volume loop then skips the rate and the velocities); the largest"
+  echo "box from the fit above (\`python3 volume.py target/instructions.txt\`). A volume term is 8 bytes beside its 12-byte"
   echo "tetrahedron: in RAM in a \`MeshBuffer\` (which keeps room for them), in flash in a baked mesh that has them."
   echo "PBD's figure is its ten sweeps of the volume constraints (there they are constraints, as in XPBD):"
   echo

@@ -31,6 +31,11 @@ read -r flash statics < <(sizes)
 stack=$(echo "$out" | sed -n 's/.*peak stack \([0-9]*\) B$/\1/p' | sort -n | tail -1)
 echo "flash $flash B of 1048576; RAM $statics B of statics + $stack B of peak stack = $((statics + stack)) B of 131072"
 [ $((statics + stack)) -le 131072 ] || { echo "statics and stack exceed the chip's 128 KiB" >&2; exit 1; }
+# A static that does not start as zero bits is kept twice, in flash and copied to RAM: only
+# the tick counter's word may (an Option<Mesh> whose None is not zero bits once put 8 KiB here).
+data=$(arm-none-eabi-size -A "$elf" | awk '$1==".data"{print $2}')
+[ "$data" -le 16 ] || { echo ".data holds $data B: a static starts with non-zero bits" >&2; exit 1; }
+echo ".data holds $data B: the other statics start as zero bits"
 
 cargo build -q --release --features defmt
 read -r flash statics < <(sizes)

@@ -9,7 +9,7 @@
 //! host and a Cortex-M4F must agree to the bit.
 
 use springmesh::integrate::Refined;
-use springmesh::material::Material;
+use springmesh::material::{Damping, Material};
 use springmesh::mesh::{Mesh, MeshBuffer, Split, SpringParams, SquareMesh, TetBox};
 use springmesh::{
     Error, ExplicitEuler, ImplicitEuler, Integrator, Load, Loads, NewtonSettings, Pbd,
@@ -220,6 +220,13 @@ pub fn build_tet<const N: usize, const S: usize, const T: usize>(
 /// The volume scenario's material: liver with its volume terms (Poisson's ratio 0.45).
 pub const VOLUME: Material = Material::LIVER.with_volume_term();
 
+/// The undamped volume scenario's material: [`VOLUME`] damped by ratio, which gives the volume
+/// terms no damper, so the steps take the volume loop without the rate.
+pub const VOLUME_UNDAMPED: Material = Material {
+    damping: Damping::Ratio { zeta: 0.2 },
+    ..VOLUME
+};
+
 /// Builds the tetrahedral scenario's box of `material` into `b` (cleared first), x = 0 face
 /// pinned.
 pub fn build_tet_of<const N: usize, const S: usize, const T: usize>(
@@ -330,6 +337,13 @@ pub fn tet(sc: &mut TetScenario, method: usize) -> Result<u64, Error> {
 /// ([`VOLUME`]), rows `hash volume NAME`.
 pub fn volume(sc: &mut TetScenario, method: usize) -> Result<u64, Error> {
     tet_setup_of(&VOLUME, sc)?;
+    sc.run(method, TET_DT)
+}
+
+/// The undamped volume scenario's hash under `method`: the tetrahedral scenario in
+/// [`VOLUME_UNDAMPED`], rows `hash volume-undamped NAME`.
+pub fn volume_undamped(sc: &mut TetScenario, method: usize) -> Result<u64, Error> {
+    tet_setup_of(&VOLUME_UNDAMPED, sc)?;
     sc.run(method, TET_DT)
 }
 

@@ -28,7 +28,7 @@ fn golden_hashes_match_bit_for_bit() {
     let want = checked_in();
     assert_eq!(
         want.len(),
-        5 * METHODS.len() + haptic::METHODS.len() + 2 * fixed_golden::METHODS.len()
+        6 * METHODS.len() + haptic::METHODS.len() + 2 * fixed_golden::METHODS.len()
     );
     // Each run must reproduce its line, and must have moved the mesh (a hash of a state at
     // rest would prove nothing about the integrator).
@@ -77,6 +77,17 @@ fn golden_hashes_match_bit_for_bit() {
             1.0e-7,
         );
         assert!(te.buffer.mesh().has_volume_terms());
+        assert!(te.buffer.mesh().has_volume_dampers());
+        let h = golden::volume_undamped(&mut te, k).unwrap();
+        check(
+            "volume-undamped",
+            name,
+            h,
+            te.state.max_displacement(&te.buffer.mesh()),
+            1.0e-7,
+        );
+        assert!(te.buffer.mesh().has_volume_terms());
+        assert!(!te.buffer.mesh().has_volume_dampers());
         let h = golden::lobe(&mut lobe, k).unwrap();
         check(
             "lobe",

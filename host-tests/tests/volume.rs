@@ -95,11 +95,22 @@ fn volume_below_the_springs_own_ratio_is_refused_and_changes_nothing() {
 fn volume_force_is_minus_the_gradient_of_its_energy() {
     // A 2 x 1 x 1 box of liver at nu = 0.45, every node moved off its rest position, at rest:
     // the force a step reads is minus the gradient of the springs' and volume terms' energy
-    // (central differences, in f64 of the f32 energies).
+    // (central differences, in f64 of the f32 energies). Both volume loops: the liver's
+    // dampers, and damping by ratio, which leaves the terms without.
+    for material in [
+        Material::LIVER.with_volume_term(),
+        springmesh_host_tests::golden::VOLUME_UNDAMPED,
+    ] {
+        gradient_check(&material);
+    }
+}
+
+fn gradient_check(material: &Material) {
     let b = TetBox::new([2, 1, 1], CELL, Split::Five);
     let mut m: Box<Model<12, 64, 10>> = Box::new(Model::new());
-    let material = Material::LIVER.with_volume_term();
-    b.build(&material, &mut *m.edit()).unwrap();
+    b.build(material, &mut *m.edit()).unwrap();
+    let damped = material.damping != springmesh_host_tests::golden::VOLUME_UNDAMPED.damping;
+    assert_eq!(m.mesh().has_volume_dampers(), damped);
     for i in 0..m.node_count() as u16 {
         let s = i as f32;
         let p = m.rest_positions()[i as usize]
@@ -139,10 +150,28 @@ fn volume_force_is_minus_the_gradient_of_its_energy() {
         }
     }
     println!(
-        "volume force against -dE/dx: largest difference {:.2e} of {:.2e} N",
+        "volume force against -dE/dx (dampers: {damped}): largest difference {:.2e} of {:.2e} N",
         worst, scale
     );
     assert!(worst <= 2e-3 * scale, "{worst} of {scale}");
+    // Moving as one body the mesh changes no volume: no damper pulls, springs' or volume
+    // terms' (the rate sums g_a . v_a with g_0 = -(g_1 + g_2 + g_3), so a translation cancels
+    // to rounding).
+    let mut moving = m.clone();
+    for i in 0..moving.node_count() as u16 {
+        moving.set_velocity(i, Vec3::new(0.3, -0.2, 0.1)).unwrap();
+    }
+    moving
+        .step(&mut springmesh::SemiImplicitEuler, 1.0e-9)
+        .unwrap();
+    let translated = moving.forces().to_vec();
+    let drift = f
+        .iter()
+        .zip(&translated)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f32::max) as f64;
+    println!("  moving as one body at 0.37 m/s: the forces change by {drift:.2e} N");
+    assert!(drift <= 1e-5 * scale, "{drift} of {scale}");
 }
 
 #[test]

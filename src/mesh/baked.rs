@@ -91,6 +91,7 @@ impl<'a> BakedMesh<'a> {
             non_negative(v.stiffness, Param::Stiffness)?;
             non_negative(v.damping, Param::Damping)?;
         }
+        let (any, damped) = crate::volume::scan(self.volume_terms);
         Ok(Mesh {
             rest: self.positions,
             mass: self.masses,
@@ -98,11 +99,8 @@ impl<'a> BakedMesh<'a> {
             springs: self.springs,
             ordinary: self.springs.len(),
             tets: self.tetrahedra,
-            volume: if crate::volume::any(self.volume_terms) {
-                self.volume_terms
-            } else {
-                &[]
-            },
+            volume: if any { self.volume_terms } else { &[] },
+            volume_damped: u8::from(damped),
             revision: 0,
         })
     }

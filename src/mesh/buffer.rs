@@ -81,6 +81,7 @@ impl<const N: usize, const S: usize, const T: usize> MeshBuffer<N, S, T> {
     /// The mesh held, lent to the integrators.
     pub fn mesh(&self) -> Mesh<'_> {
         let n = self.node_count();
+        let (any, damped) = crate::volume::scan(&self.volume);
         Mesh {
             rest: &self.rest[..n],
             mass: &self.mass[..n],
@@ -88,11 +89,8 @@ impl<const N: usize, const S: usize, const T: usize> MeshBuffer<N, S, T> {
             springs: &self.springs,
             ordinary: self.ordinary.min(self.springs.len()),
             tets: &self.tets,
-            volume: if crate::volume::any(&self.volume) {
-                &self.volume
-            } else {
-                &[]
-            },
+            volume: if any { &self.volume } else { &[] },
+            volume_damped: u8::from(damped),
             revision: self.revision,
         }
     }

@@ -32,6 +32,11 @@ pub struct Mesh<'a> {
     /// The tetrahedra's volume terms, one a tetrahedron, or none: the force evaluations run
     /// the volume loop when there are (a property of the tables, never of the state).
     pub(crate) volume: &'a [VolumeTerm],
+    /// 1 when some volume term has a damper (the volume loop then reads the velocities for the
+    /// rate of change of the volume, and skips them when none has), else 0. A `u8`, not a
+    /// `bool`: a `bool`'s invalid values would become `Option<Mesh>`'s `None`, which would then
+    /// not be zero bits, and a `static` holding one would need a load image in flash.
+    pub(crate) volume_damped: u8,
     /// Changes whenever the tables it was borrowed from were edited, so that integrators
     /// keeping history (Stormer Verlet) know theirs is stale. 0 for baked tables.
     pub(crate) revision: u32,
@@ -91,6 +96,13 @@ impl<'a> Mesh<'a> {
     /// True when the tetrahedra have volume terms ([`volume`](crate::volume)).
     pub fn has_volume_terms(&self) -> bool {
         !self.volume.is_empty()
+    }
+
+    /// True when some volume term has a damper. Without one the steps' volume loop skips the
+    /// rate of change of the volume and never reads the velocities (80 instructions a
+    /// tetrahedron on a Cortex-M4F, against 101).
+    pub fn has_volume_dampers(&self) -> bool {
+        self.volume_damped != 0
     }
 
     /// The tetrahedra's volume terms, one a tetrahedron; empty when they have none.

@@ -3,14 +3,21 @@
 //!
 //! Two implementations of the same arithmetic, bit for bit:
 //! - `portable`: Rust, for every target but this one;
-//! - `arm` (hard-float ARM only): Thumb-2 assembly, 102 instructions a tetrahedron on a
-//!   Cortex-M4F where the compiler's loop took 146 (`examples/mps2-an386/volume.py` counts
-//!   them under QEMU).
+//! - `arm` (hard-float ARM only): Thumb-2 assembly, 101 instructions a tetrahedron on a
+//!   Cortex-M4F where the compiler's loop took 146, and 80 for a mesh whose terms have no
+//!   damper (`examples/mps2-an386/volume.py` counts them under QEMU).
 //!
-//! The order of the operations is chosen for the assembly, and Rust follows it: the rate
-//! `dD/dt = sum_a g_a . v_a`, with `g_0 = -(g_1 + g_2 + g_3)`, is one running sum of rounded
-//! products in the corners' order, which is a chain of `VMLA.F32` and `VMLS.F32` (each rounds
-//! its product before the add, as Rust's `a + b * c` does).
+//! A mesh whose terms are all undamped (`c_v = 0`, as [`Damping::Ratio`] sets them) takes a
+//! loop without the rate: it never reads the velocities. Which loop runs is a property of the
+//! mesh, never of the state.
+//!
+//! The order of the operations is chosen for the assembly, and Rust follows it: `D - D0` is
+//! one running sum from `-6 V0`, and the rate `dD/dt = sum_a g_a . v_a`, with
+//! `g_0 = -(g_1 + g_2 + g_3)`, one running sum of rounded products in the corners' order; each
+//! is a chain of `VMLA.F32` and `VMLS.F32` (which round their product before the add, as
+//! Rust's `a + b * c` does).
+//!
+//! [`Damping::Ratio`]: crate::material::Damping::Ratio
 
 #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
 mod arm;
@@ -23,7 +30,8 @@ use crate::volume::VolumeTerm;
 
 /// Adds every volume term's forces (N) at positions `x` (m) and velocities `v` (m/s) into
 /// `f`: the first `min(tets.len(), terms.len())` tetrahedra, each with its term. The same work
-/// for any state; a tetrahedron whose term is zero adds zero.
+/// for any state; a tetrahedron whose term is zero adds zero. Unless `damped`, the dampers are
+/// taken as zero and `v` is not read.
 ///
 /// # Safety
 /// Every tetrahedron's nodes are below the lengths of `x`, `v` and `f`: a [`Mesh`]'s are
@@ -36,6 +44,7 @@ use crate::volume::VolumeTerm;
 pub(crate) unsafe fn accumulate(
     tets: &[Tetrahedron],
     terms: &[VolumeTerm],
+    damped: bool,
     x: &[Vec3],
     v: &[Vec3],
     f: &mut [Vec3],
@@ -46,18 +55,27 @@ pub(crate) unsafe fn accumulate(
     // 3 x f32.
     #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
     unsafe {
-        arm::volume_loop(
+        let count = tets.len().min(terms.len());
+        let (t, x, v, f, k) = (
             tets.as_ptr(),
-            tets.len().min(terms.len()),
             x.as_ptr(),
             v.as_ptr(),
             f.as_mut_ptr(),
             terms.as_ptr(),
-        )
+        );
+        if damped {
+            arm::damped_loop(t, count, x, v, f, k)
+        } else {
+            arm::undamped_loop(t, count, x, v, f, k)
+        }
     }
     // SAFETY: the caller's bounds.
     #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
     unsafe {
-        portable::accumulate(tets, terms, x, v, f)
+        if damped {
+            portable::accumulate::<true>(tets, terms, x, v, f)
+        } else {
+            portable::accumulate::<false>(tets, terms, x, v, f)
+        }
     }
 }

@@ -145,6 +145,12 @@ fn main() -> ! {
             Err(_) => failures += 1,
         }
     }
+    for (k, name) in golden::METHODS.iter().enumerate() {
+        match golden::volume_undamped(&mut GOLDEN.tet, k) {
+            Ok(h) => say!("hash volume-undamped {} {:016x}", name, h),
+            Err(_) => failures += 1,
+        }
+    }
     // The baked organ sample, read from its flash tables.
     for (k, name) in golden::METHODS.iter().enumerate() {
         match golden::lobe(&mut GOLDEN.lobe, k) {
@@ -273,29 +279,35 @@ fn instruction_report(t: &mut Timing) -> u32 {
             );
         }
     }
-    // The boxes (the last two meshes) again with volume terms: the same nodes and springs, so
-    // the difference is the tetrahedra's. Explicit integrators only (implicit Euler's and
-    // XPBD's count their iterations).
-    for (m, mesh_name) in timing::NAMES.iter().enumerate().skip(4) {
-        for (k, name) in golden::METHODS.iter().enumerate() {
-            if matches!(*name, "implicit_euler" | "xpbd") {
-                continue;
+    // The boxes (the last two meshes) again with volume terms, damped and not: the same nodes
+    // and springs, so the difference is the tetrahedra's. Explicit integrators only (implicit
+    // Euler's and XPBD's count their iterations).
+    for (material, label) in [
+        (&golden::VOLUME, "volume"),
+        (&golden::VOLUME_UNDAMPED, "volume-undamped"),
+    ] {
+        for (m, mesh_name) in timing::NAMES.iter().enumerate().skip(4) {
+            for (k, name) in golden::METHODS.iter().enumerate() {
+                if matches!(*name, "implicit_euler" | "xpbd") {
+                    continue;
+                }
+                let Some(counts) = count_step(t, m, k, material) else {
+                    failures += 1;
+                    continue;
+                };
+                let view = t.buffer.mesh();
+                say!(
+                    "instructions {} {} nodes {} springs {} tetrahedra {} {} {} then {}",
+                    label,
+                    mesh_name,
+                    view.node_count(),
+                    view.spring_count(),
+                    view.tetrahedra().len(),
+                    name,
+                    counts[0],
+                    counts[1]
+                );
             }
-            let Some(counts) = count_step(t, m, k, &golden::VOLUME) else {
-                failures += 1;
-                continue;
-            };
-            let view = t.buffer.mesh();
-            say!(
-                "instructions volume {} nodes {} springs {} tetrahedra {} {} {} then {}",
-                mesh_name,
-                view.node_count(),
-                view.spring_count(),
-                view.tetrahedra().len(),
-                name,
-                counts[0],
-                counts[1]
-            );
         }
     }
     failures

@@ -27,6 +27,10 @@ fn main() {
         println!("hash volume {name} {h:016x}");
     }
     for (k, name) in METHODS.iter().enumerate() {
+        let h = golden::volume_undamped(&mut te, k).expect("undamped volume scenario failed");
+        println!("hash volume-undamped {name} {h:016x}");
+    }
+    for (k, name) in METHODS.iter().enumerate() {
         let h = golden::lobe(&mut lobe, k).expect("lobe scenario failed");
         println!("hash lobe {name} {h:016x}");
     }
