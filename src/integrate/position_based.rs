@@ -154,36 +154,62 @@ unsafe fn volume_update(
     if k <= 0.0 {
         return;
     }
-    let nodes = t.nodes().map(|i| i as usize);
+    let n = t.nodes();
+    let (i0, i1, i2, i3) = (
+        usize::from(n[0]),
+        usize::from(n[1]),
+        usize::from(n[2]),
+        usize::from(n[3]),
+    );
+    // Written out corner by corner: as iterators over the four corners, the firmware's
+    // size-optimized build kept eight small loops and took about 600 instructions a sweep.
     // SAFETY: the caller's bounds.
     let (p, d, w) = unsafe {
         (
-            nodes.map(|i| *pos.get_unchecked(i)),
-            nodes.map(|i| *disp.get_unchecked(i)),
-            nodes.map(|i| *inv_mass.get_unchecked(i)),
+            [
+                *pos.get_unchecked(i0),
+                *pos.get_unchecked(i1),
+                *pos.get_unchecked(i2),
+                *pos.get_unchecked(i3),
+            ],
+            [
+                *disp.get_unchecked(i0),
+                *disp.get_unchecked(i1),
+                *disp.get_unchecked(i2),
+                *disp.get_unchecked(i3),
+            ],
+            [
+                *inv_mass.get_unchecked(i0),
+                *inv_mass.get_unchecked(i1),
+                *inv_mass.get_unchecked(i2),
+                *inv_mass.get_unchecked(i3),
+            ],
         )
     };
-    let (six_v, g) = crate::volume::gradients(p);
+    let (six_v, [g0, g1, g2, g3]) = crate::volume::gradients(p);
     // dV/dx_a = g_a / 6.
-    let grad = g.map(|ga| ga * (1.0 / 6.0));
-    let wsum: f32 = grad
-        .iter()
-        .zip(w)
-        .map(|(ga, wa)| wa * ga.length_squared())
-        .sum();
-    let rate: f32 = grad.iter().zip(d).map(|(ga, da)| ga.dot(da)).sum();
+    let sixth = 1.0 / 6.0;
+    let (g0, g1, g2, g3) = (g0 * sixth, g1 * sixth, g2 * sixth, g3 * sixth);
+    let wsum = w[0] * g0.length_squared()
+        + w[1] * g1.length_squared()
+        + w[2] * g2.length_squared()
+        + w[3] * g3.length_squared();
+    let rate = g0.dot(d[0]) + g1.dot(d[1]) + g2.dot(d[2]) + g3.dot(d[3]);
     let alpha = v0 / (k * dt * dt);
     let gamma = term.damping / (k * dt);
     let c = six_v / 6.0 - v0;
     let dl = (-c - alpha * *lambda - gamma * rate) / ((1.0 + gamma) * wsum + alpha);
     *lambda += dl;
-    for ((&i, ga), wa) in nodes.iter().zip(grad).zip(w) {
-        // SAFETY: the caller's bounds.
-        unsafe {
-            let p = pos.get_unchecked_mut(i);
-            *p = p.mul_add(ga, wa * dl);
-            let q = disp.get_unchecked_mut(i);
-            *q = q.mul_add(ga, wa * dl);
-        }
-    }
+    // SAFETY: the caller's bounds; the four are distinct in a valid tetrahedron, and if not,
+    // the writes are still sequential.
+    let mut shift = |i: usize, ga: Vec3, wa: f32| unsafe {
+        let p = pos.get_unchecked_mut(i);
+        *p = p.mul_add(ga, wa * dl);
+        let q = disp.get_unchecked_mut(i);
+        *q = q.mul_add(ga, wa * dl);
+    };
+    shift(i0, g0, w[0]);
+    shift(i1, g1, w[1]);
+    shift(i2, g2, w[2]);
+    shift(i3, g3, w[3]);
 }
