@@ -34,6 +34,8 @@ LOOPS = {
     "drift_weights": ("springmesh::node_loop::arm::drift_weights_loop", 1),
     "scale": ("springmesh::node_loop::arm::scale_loop", 1),
     "stormer": ("springmesh::node_loop::arm::stormer_loop", 1),
+    "volume_damped": ("springmesh::volume_loop::arm::damped_loop", 1),
+    "volume_undamped": ("springmesh::volume_loop::arm::undamped_loop", 1),
 }
 
 # The integrators of the timing run: spring loop and node loops a step.
@@ -125,7 +127,8 @@ def main():
         print("| loop | instructions an item | cycles an item (model) |")
         print("|---|---:|---:|")
         for key, (i, c) in costs.items():
-            item = "spring" if key in ("spring_loop", "refined_loop") else "node"
+            item = ("spring" if key in ("spring_loop", "refined_loop")
+                    else "tetrahedron" if key.startswith("volume") else "node")
             print(f"| {key} | {i:.1f} a {item} | {c:.1f} |")
         print()
         print("| step | cycles a spring | cycles a node | "
