@@ -510,3 +510,41 @@ fn volume_baked_lobe_takes_the_materials_youngs_modulus_and_poissons_ratio_on_ea
         }
     }
 }
+
+#[test]
+fn volume_dampers_are_a_property_of_the_tables_built_or_baked() {
+    // Which volume loop a step takes follows the tables: a mesh built with the liver's
+    // dampers has them, one damped by ratio has none, and the same tables lent as baked ones
+    // say the same; one damper anywhere makes it the damped loop.
+    use springmesh::mesh::BakedMesh;
+    use springmesh::volume::VolumeTerm;
+    let b = TetBox::new([2, 1, 1], CELL, Split::Five);
+    for (material, damped) in [
+        (Material::LIVER.with_volume_term(), true),
+        (springmesh_host_tests::golden::VOLUME_UNDAMPED, false),
+    ] {
+        let mut buffer: Box<MeshBuffer<12, 64, 10>> = Box::new(MeshBuffer::new());
+        b.build(&material, &mut buffer).unwrap();
+        let mesh = buffer.mesh();
+        assert!(mesh.has_volume_terms());
+        assert_eq!(mesh.has_volume_dampers(), damped);
+        let mut terms: Vec<VolumeTerm> = mesh.volume_terms().to_vec();
+        let baked = |terms: &[VolumeTerm]| {
+            BakedMesh {
+                positions: mesh.rest_positions(),
+                masses: mesh.masses(),
+                inverse_masses: mesh.inverse_masses(),
+                springs: mesh.springs(),
+                tetrahedra: mesh.tetrahedra(),
+                volume_terms: terms,
+            }
+            .mesh()
+            .unwrap()
+            .has_volume_dampers()
+        };
+        assert_eq!(baked(&terms), damped);
+        let last = terms.len() - 1;
+        terms[last] = VolumeTerm::new(terms[last].stiffness, 1.0e-3);
+        assert!(baked(&terms));
+    }
+}
