@@ -65,7 +65,9 @@ pub(crate) fn scan(terms: &[VolumeTerm]) -> (bool, bool) {
     })
 }
 
-/// `D = 6 V` and the gradients `g_a = dD/dx_a` of the tetrahedron at corners `x`.
+/// `D = 6 V` and the gradients `g_a = dD/dx_a` of the tetrahedron at corners `x`. Inlined:
+/// as a call it cost PBD's volume sweep 61 more instructions a tetrahedron on the M4F (the
+/// corners went through the stack), for 744 bytes less flash in the mps2-an386 firmware.
 #[inline(always)]
 pub fn gradients(x: [Vec3; 4]) -> (f32, [Vec3; 4]) {
     let (e1, e2, e3) = (x[1] - x[0], x[2] - x[0], x[3] - x[0]);

@@ -5,11 +5,11 @@
 //!    strain is the isotropic material's ([`fit_tetrahedron`]). A spring's stiffness is then the
 //!    sum of its tetrahedra's shares. Lloyd's rule, which the builders use, gives each spring a
 //!    stiffness from the tetrahedra around it whatever its direction, and on a TetGen mesh that
-//!    makes the springs' elastic tensor anisotropic (17% stiffer across a TetGen bar than along
-//!    it); the fit makes every tetrahedron isotropic in the mean.
+//!    makes the springs' elastic tensor anisotropic (the sample lobe reads 0.90 E along x and
+//!    1.13 E along z with them); the fit makes every tetrahedron isotropic in the mean.
 //! 2. **The whole mesh** is then measured relaxed: in an irregular mesh the nodes are not
 //!    centres of symmetry, so a uniform strain is not an equilibrium of the springs, the nodes
-//!    relax, and the affine energy of stage 1 overestimates the stiffness (by about a third).
+//!    relax, and the affine energy of stage 1 overestimates the stiffness.
 //!    The mesh's compliance is measured as a free body: its surface loaded by each of the six
 //!    unit stresses, solved by conjugate gradients in f64, and the mean strain read from the
 //!    surface displacements, `eps = sum sym(u n^T) A / V` (homogenization under tractions).
@@ -335,30 +335,31 @@ pub fn calibrate<const N: usize, const S: usize, const T: usize>(
     // The fitted springs alone may already contract more than nu asks (a relaxed isotropic
     // network sits near 1/4): then they move back toward Lloyd's, whose anisotropy gives a
     // lower nu, only as far as nu needs (a fixed bisection on the blend).
-    let mut w = 1.0;
-    if springs_alone(m, 1.0)? > nu {
-        if springs_alone(m, 0.0)? > nu {
+    // `w` the blend, `nu0` its springs' nu alone.
+    let (mut w, mut nu0) = (1.0, springs_alone(m, 1.0)?);
+    if nu0 > nu {
+        (w, nu0) = (0.0, springs_alone(m, 0.0)?);
+        if nu0 > nu {
             return Err(springmesh::Error::OutOfRange(
                 springmesh::Param::PoissonsRatio,
             ));
         }
-        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut hi = 1.0;
         for _ in 0..10 {
-            let mid = 0.5 * (lo + hi);
-            if springs_alone(m, mid)? > nu {
+            let mid = 0.5 * (w + hi);
+            let at = springs_alone(m, mid)?;
+            if at > nu {
                 hi = mid;
             } else {
-                lo = mid;
+                (w, nu0) = (mid, at);
             }
         }
-        w = lo;
     }
     let springs = blend(w);
     set(m, &springs, 1.0, 1.0)?;
     let k = Stiffness::new(m);
     let volume = k.volume();
     let measure = |factor: f64| from_compliance(&compliance(&k, factor, &surface, volume));
-    let (_, nu0) = measure(0.0);
     // nu rises with the factor: a bracket by doubling, then the Illinois method on
     // nu(factor) - nu.
     let (mut lo, mut flo) = (0.0, nu0 - nu);

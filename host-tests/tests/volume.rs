@@ -97,19 +97,19 @@ fn volume_force_is_minus_the_gradient_of_its_energy() {
     // the force a step reads is minus the gradient of the springs' and volume terms' energy
     // (central differences, in f64 of the f32 energies). Both volume loops: the liver's
     // dampers, and damping by ratio, which leaves the terms without.
-    for material in [
-        Material::LIVER.with_volume_term(),
-        springmesh_host_tests::golden::VOLUME_UNDAMPED,
+    for (material, damped) in [
+        (Material::LIVER.with_volume_term(), true),
+        (springmesh_host_tests::golden::VOLUME_UNDAMPED, false),
     ] {
-        gradient_check(&material);
+        gradient_check(&material, damped);
     }
 }
 
-fn gradient_check(material: &Material) {
+/// The gradient check on `material`, whose volume terms have dampers if `damped`.
+fn gradient_check(material: &Material, damped: bool) {
     let b = TetBox::new([2, 1, 1], CELL, Split::Five);
     let mut m: Box<Model<12, 64, 10>> = Box::new(Model::new());
     b.build(material, &mut *m.edit()).unwrap();
-    let damped = material.damping != springmesh_host_tests::golden::VOLUME_UNDAMPED.damping;
     assert_eq!(m.mesh().has_volume_dampers(), damped);
     for i in 0..m.node_count() as u16 {
         let s = i as f32;

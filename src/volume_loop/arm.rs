@@ -182,8 +182,8 @@ macro_rules! forces {
 }
 
 /// Saves r4-r10 and s16-s31, reads the forces and the terms (fifth and sixth arguments), sets
-/// r3, r4, r5, s25 = -6 and s26 = 36, and turns the count in r1 into the end pointer; then the loop of
-/// `$body` from r0 to r1.
+/// r3, r4, r5, s25 = -6 and s26 = 36, and turns the count in r1 into the end pointer; then the
+/// loop of `$body` from r0 to r1.
 macro_rules! volume_loop {
     ($($body:expr),*) => {
         concat!(
@@ -196,9 +196,8 @@ macro_rules! volume_loop {
             "subs r3, r3, r2\n",
             "movs r5, #12\n",
             "vmov.f32 s25, #-6.0\n",
-            "movw r12, #{c36_lo}\n",
-            "movt r12, #{c36_hi}\n",
-            "vmov s26, r12\n",
+            // 36 = (-6)^2, exact.
+            "vmul.f32 s26, s25, s25\n",
             // The end: r0 + 12 count.
             "add.w r1, r1, r1, lsl #1\n",
             "add.w r1, r0, r1, lsl #2\n",
@@ -238,11 +237,12 @@ pub(super) unsafe extern "C" fn damped_loop(
     // SAFETY: AAPCS: the arguments in r0..r3 and on the stack; r4-r10 and s16-s31 are saved
     // and restored, everything else written is caller-saved. No memory but the caller's
     // arrays.
-    core::arch::naked_asm!(
-        volume_loop!(gradients!(), rate!(), damped_scalar!(), forces!()),
-        c36_lo = const 36.0f32.to_bits() & 0xffff,
-        c36_hi = const 36.0f32.to_bits() >> 16,
-    )
+    core::arch::naked_asm!(volume_loop!(
+        gradients!(),
+        rate!(),
+        damped_scalar!(),
+        forces!()
+    ),)
 }
 
 /// As [`damped_loop`] with every damper taken as zero: `v` is not read.
@@ -259,9 +259,5 @@ pub(super) unsafe extern "C" fn undamped_loop(
     terms: *const VolumeTerm,
 ) {
     // SAFETY: as `damped_loop`.
-    core::arch::naked_asm!(
-        volume_loop!(gradients!(), undamped_scalar!(), forces!()),
-        c36_lo = const 36.0f32.to_bits() & 0xffff,
-        c36_hi = const 36.0f32.to_bits() >> 16,
-    )
+    core::arch::naked_asm!(volume_loop!(gradients!(), undamped_scalar!(), forces!()),)
 }
