@@ -154,7 +154,12 @@ impl Material {
     /// [`DAMPING_TIME_MAX`] or [`DAMPING_RATIO_MAX`]: `NonFinite`, `NonPositive` or `Negative`
     /// for a value of the wrong kind, `OutOfRange` outside the range. Within them, springs,
     /// masses and dampers come out finite and normal for any mesh spacing from 10 um to 10 m,
-    /// so a build refuses only for its mesh's own reasons.
+    /// so a build refuses only for its mesh's own reasons. One of those is Poisson's ratio: a
+    /// volume term only raises the nu of a mesh's springs, and that floor is set by the mesh's
+    /// geometry, so a build refuses a nu below it
+    /// with `OutOfRange(PoissonsRatio)`; [`TetSource::check_material`] says so before a build.
+    ///
+    /// [`TetSource::check_material`]: crate::mesh::TetSource::check_material
     pub fn validate(&self) -> Result<(), Error> {
         let within = |v: f32, (lo, hi): (f32, f32), p: Param| {
             positive(v, p)?;

@@ -63,6 +63,11 @@ use crate::spring::MIN_LENGTH;
 use crate::state::State;
 use heapless::Vec;
 
+/// The force and slew limits (N) a probe accepts. Below 1e-18 N a force's squared length is
+/// no longer a normal `f32`, and a limit could not be applied; above 1e18 N a force within it
+/// could not be measured. A device's limit is some newtons.
+pub const LIMIT_RANGE: (f32, f32) = (1.0e-18, 1.0e18);
+
 /// How the tool holds the mesh.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -81,9 +86,9 @@ pub struct ProbeSettings {
     pub stiffness: f32,
     /// Coupling damping (N s/m) per coupled node.
     pub damping: f32,
-    /// Largest force magnitude (N) sent to the device: its limit.
+    /// Largest force magnitude (N) sent to the device: its limit, within [`LIMIT_RANGE`].
     pub max_force: f32,
-    /// Largest change of the device force per tick (N).
+    /// Largest change of the device force per tick (N), within [`LIMIT_RANGE`].
     pub max_slew: f32,
     /// Mesh step (s) the probe runs with: the coupling is checked against it.
     pub dt: f32,
@@ -206,7 +211,7 @@ impl<const G: usize> Probe<G> {
 
     /// Checks `settings` for `mesh` and, if they pass, takes them and lets go of any nodes
     /// coupled. Refused, with the probe unchanged: a limit or the stiffness <= 0 or
-    /// non-finite, damping < 0, a step out of range, or a coupling too stiff for `dt` on this
+    /// non-finite, a limit outside [`LIMIT_RANGE`], damping < 0, a step out of range, or a coupling too stiff for `dt` on this
     /// mesh (`Error::OutOfRange(Param::Stiffness)`, see
     /// [`max_coupling_stiffness`](crate::stability::max_coupling_stiffness), which uses the
     /// force buffer of `scratch`, a state of this mesh, and its spring directions).
@@ -218,8 +223,12 @@ impl<const G: usize> Probe<G> {
     ) -> Result<(), Error> {
         positive(settings.stiffness, Param::Stiffness)?;
         non_negative(settings.damping, Param::Damping)?;
-        positive(settings.max_force, Param::Limit)?;
-        positive(settings.max_slew, Param::Limit)?;
+        for limit in [settings.max_force, settings.max_slew] {
+            positive(limit, Param::Limit)?;
+            if !(LIMIT_RANGE.0..=LIMIT_RANGE.1).contains(&limit) {
+                return Err(Error::OutOfRange(Param::Limit));
+            }
+        }
         crate::integrate::check_step(settings.dt)?;
         crate::integrate::check_step(settings.device_dt)?;
         let k_max =
@@ -417,10 +426,8 @@ impl<const G: usize> Probe<G> {
         }
         // The device feels -total; limit it, and take the same off the mesh.
         let raw = -total;
-        let step = raw - self.last;
-        let step = step * clamp_scale(step.length(), s.max_slew);
-        let slewed = self.last + step;
-        let limited = slewed * clamp_scale(slewed.length(), s.max_force);
+        let slewed = self.last + clamp(raw - self.last, s.max_slew);
+        let limited = clamp(slewed, s.max_force);
         // The scaling can land an ulp over the limit; a device must never see that.
         let len = limited.length();
         let limited = if len > s.max_force {
@@ -428,12 +435,10 @@ impl<const G: usize> Probe<G> {
         } else {
             limited
         };
-        let correction = -(limited - raw);
         let count = self.coupled.len();
         if count > 0 {
-            let share = correction * (1.0 / count as f32);
-            for c in self.coupled.iter_mut() {
-                c.2 += share;
+            if limited != raw {
+                self.take_off(raw, limited);
             }
             self.last = limited;
         } else {
@@ -442,6 +447,48 @@ impl<const G: usize> Probe<G> {
         }
         self.last
     }
+}
+
+impl<const G: usize> Probe<G> {
+    /// Makes the mesh forces, which sum to `-raw`, sum to `-limited` instead: the difference
+    /// shared equally by the coupled nodes (at least one). When the limit took off much more
+    /// than it left (a tool far out of reach), the shared difference would swamp the limited
+    /// force in the nodes' rounding; then the forces are first scaled down to the limited
+    /// force's size, and the rest shared. Two passes over `G` slots at most.
+    fn take_off(&mut self, raw: Vec3, limited: Vec3) {
+        let count = 1.0 / self.coupled.len() as f32;
+        let carried = self.coupled.iter().fold(0.0f32, |a, c| a + l1(c.2));
+        // The difference and each sum round by half an ulp of forces no larger than
+        // `carried`: within SPREAD of the limited force, a few ulps of it.
+        let out = l1(limited);
+        if carried <= SPREAD * out {
+            let share = -(limited - raw) * count;
+            for c in self.coupled.iter_mut() {
+                c.2 += share;
+            }
+            return;
+        }
+        // carried > 0 here (or infinite, when sigma is 0).
+        let sigma = out / carried;
+        let mut sum = Vec3::ZERO;
+        for c in self.coupled.iter_mut() {
+            c.2 = c.2 * sigma;
+            sum += c.2;
+        }
+        let share = (-limited - sum) * count;
+        for c in self.coupled.iter_mut() {
+            c.2 += share;
+        }
+    }
+}
+
+/// How much larger (in the 1-norm) than the limited force the mesh forces may be before they
+/// are scaled down to it.
+const SPREAD: f32 = 4.0;
+
+/// `|x| + |y| + |z|`: a bound on a vector's length that needs no square root.
+fn l1(v: Vec3) -> f32 {
+    v.x.abs() + v.y.abs() + v.z.abs()
 }
 
 /// The probe's coupling forces, for the step to add.
@@ -475,14 +522,23 @@ fn inside<'a, const N: usize>(
         })
 }
 
-/// The factor that brings a magnitude `m` down to `limit` (1 when already within).
-fn clamp_scale(m: f32, limit: f32) -> f32 {
-    if m > limit {
-        limit / m
+/// `v` brought down to length `limit` when longer. A finite `v` whose squared length
+/// overflows is measured at 2^-100 of its size; a non-finite one gives NaN, which the tick
+/// refuses.
+fn clamp(v: Vec3, limit: f32) -> Vec3 {
+    let len = v.length();
+    if len <= limit {
+        v
+    } else if len.is_finite() {
+        v * (limit / len)
     } else {
-        1.0
+        let w = v * TINY;
+        w * (limit / w.length())
     }
 }
+
+/// 2^-100, exact.
+const TINY: f32 = 7.888_609_e-31;
 
 fn check_tool(tool: Tool) -> Result<(), Error> {
     finite_vec(tool.position, Param::Position)?;

@@ -273,6 +273,25 @@ impl Gen {
             (self.below(2000) as f32 * 1e-3 + 1e-3) * [1e-3, 1e-2, 1.0][self.below(3) as usize]
         }
     }
+    /// A positive value from the edges of what settings accept and beyond: the probe's
+    /// limit range, the smallest and largest floats, and the ordinary range.
+    fn extreme(&mut self) -> f32 {
+        use springmesh::probe::LIMIT_RANGE;
+        const EDGES: [f32; 8] = [
+            LIMIT_RANGE.0,
+            LIMIT_RANGE.1,
+            f32::MIN_POSITIVE,
+            f32::MAX,
+            1e-45,
+            9.9e-19,
+            1.01e18,
+            1e30,
+        ];
+        match self.below(3) {
+            0 => EDGES[self.below(EDGES.len() as u64) as usize],
+            _ => self.pos(),
+        }
+    }
     fn v(&mut self) -> Vec3 {
         Vec3::new(self.f(), self.f(), self.f())
     }
@@ -295,7 +314,7 @@ fn call(
     integ: &mut springmesh_host_tests::golden::Suite<64, 256>,
 ) -> Result<(), Error> {
     let n = m.node_count();
-    match g.below(24) {
+    match g.below(28) {
         0 => m.add_node(g.v(), g.pos()).map(|_| ()),
         1 => {
             let (i, j) = (g.node(n), g.node(n));
@@ -375,10 +394,10 @@ fn call(
         }
         19 => {
             let settings = springmesh::ProbeSettings {
-                stiffness: g.pos(),
-                damping: g.pos(),
-                max_force: g.pos(),
-                max_slew: g.pos(),
+                stiffness: g.extreme(),
+                damping: g.extreme(),
+                max_force: g.extreme(),
+                max_slew: g.extreme(),
                 dt: g.pos() * 1e-3,
                 device_dt: g.pos() * 1e-3,
             };
@@ -401,13 +420,7 @@ fn call(
                 }
                 _ => probe.tick(&m.mesh(), m.state(), tool),
             };
-            let f = out?;
-            let limit = probe.settings().max_force;
-            assert!(
-                f.is_finite() && f.length() <= limit.max(0.0),
-                "probe handed out {f:?} (limit {limit})"
-            );
-            assert!(probe.mesh_forces().all(|(_, f)| f.is_finite()));
+            check_probe(probe, out?);
             Ok(())
         }
         22 => {
@@ -458,6 +471,9 @@ fn call(
             }
             Ok(())
         }
+        24 => fixed_near_its_ranges(g, m),
+        25 => bound_at_a_material_corner(g),
+        26 => clip_at_a_magnitude(g, m, probe),
         _ => {
             if g.below(8) == 0 {
                 m.clear();
@@ -469,17 +485,201 @@ fn call(
     }
 }
 
-/// The property campaign over the public API: `SPRINGMESH_CAMPAIGN` generated calls (10^5 by
-/// default; `SPRINGMESH_CAMPAIGN=1000000 cargo test --release -p springmesh-host-tests --test
-/// reliability campaign -- --nocapture` for 10^6). No call panics; a refused call leaves the
-/// model bit for bit as it was; every state a step hands on with `Ok` is finite, and so is
-/// every probe force (checked in `call`).
+/// Probe ticks that `check_probe` passed, for the campaign's summary.
+static TICKS_CHECKED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// What every accepted tick must hand on: a finite device force within the limit, finite mesh
+/// forces, and the two summing to zero (to 1e-5 of the device force, or to f32's resolution of
+/// subnormal forces).
+fn check_probe(probe: &springmesh::Probe<4>, f: Vec3) {
+    TICKS_CHECKED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let limit = probe.settings().max_force;
+    assert!(
+        f.is_finite() && f.length() <= limit.max(0.0),
+        "probe handed out {f:?} (limit {limit})"
+    );
+    assert!(probe.mesh_forces().all(|(_, f)| f.is_finite()));
+    let (worst, scale) = imbalance(probe, f);
+    // 1e-44 N: a few of f32's smallest steps, where subnormal forces round.
+    assert!(
+        worst <= 1e-5 * scale + 1e-44,
+        "device {f:?} and mesh forces off by {worst:e} N"
+    );
+}
+
+/// The fixed-point kernel on the model's mesh, pushed to its ranges: nodes moved near
+/// +-64 m, near a neighbour or far from it, velocities and loads near their format limits.
+/// A step is `Ok` or reports `Overflow`; never a panic (overflow checks are on in tests).
+fn fixed_near_its_ranges(g: &mut Gen, m: &Campaign) -> Result<(), Error> {
+    use springmesh::fixed::{FixedBuffer, FixedForce, FixedState, Method};
+    let mesh = m.mesh();
+    let mut fb: Box<FixedBuffer<64, 256>> = Box::default();
+    let dt = [1e-4f32, 1e-3, 1e-2][g.below(3) as usize];
+    fb.convert(&mesh, dt, Vec3::new(0.0, -9.81, 0.0))?;
+    let fm = fb.mesh();
+    let mut fs: Box<FixedState<64, 256>> = Box::default();
+    fs.reset(&fm)?;
+    let n = fm.node_count();
+    let method = if g.below(2) == 0 {
+        Method::PositionVerlet
+    } else {
+        Method::SemiImplicitEuler
+    };
+    for _ in 0..4 {
+        let i = g.node(n);
+        let near = |g: &mut Gen| {
+            let scale = 10f32.powi(g.below(9) as i32 - 6);
+            let r = mesh.rest_positions().get(i as usize).copied();
+            match g.below(3) {
+                0 => Vec3::new(63.99, -63.99, 63.99) * if g.below(2) == 0 { 1.0 } else { -1.0 },
+                1 => {
+                    let j = g.node(n) as usize;
+                    mesh.rest_positions().get(j).copied().unwrap_or(Vec3::ZERO) + g.v() * 1e-6
+                }
+                _ => r.unwrap_or(Vec3::ZERO) + g.v() * scale,
+            }
+        };
+        match g.below(3) {
+            0 => {
+                let p = near(g);
+                let _ = fs.set_position(i, p);
+            }
+            1 => {
+                let _ = fs.set_velocity(i, g.v(), &fm);
+            }
+            _ => {}
+        }
+        let edge = (1i32 << 24) - 1 - g.below(4) as i32;
+        let load = [FixedForce {
+            node: g.node(n),
+            force: [edge, -edge, g.next() as i32 >> 8],
+        }];
+        match method.step(&fm, &load, &mut fs) {
+            Ok(()) | Err(Error::IndexOutOfRange) => {}
+            Err(Error::Overflow { node }) => {
+                assert!((node as usize) < n.max(1), "overflow at node {node} of {n}");
+                return Ok(());
+            }
+            Err(e) => panic!("fixed step refused with {e:?}"),
+        }
+    }
+    Ok(())
+}
+
+/// A box built of a material at a corner of the documented ranges, at a spacing from 10 um
+/// to 10 m: every integrator's safe step is one its step accepts, and one step there is `Ok`.
+fn bound_at_a_material_corner(g: &mut Gen) -> Result<(), Error> {
+    use springmesh::material::{
+        DAMPING_RATIO_MAX, DAMPING_TIME_MAX, DENSITY_RANGE, POISSONS_RATIO_RANGE,
+        YOUNGS_MODULUS_RANGE,
+    };
+    use springmesh::Damping;
+    let pick = |g: &mut Gen, (lo, hi): (f32, f32)| if g.below(2) == 0 { lo } else { hi };
+    let damping = match g.below(4) {
+        0 => Damping::StiffnessProportional { time: 0.0 },
+        1 => Damping::StiffnessProportional {
+            time: DAMPING_TIME_MAX,
+        },
+        2 => Damping::Ratio { zeta: 0.0 },
+        _ => Damping::Ratio {
+            zeta: DAMPING_RATIO_MAX,
+        },
+    };
+    let mut material = Material {
+        youngs_modulus: pick(g, YOUNGS_MODULUS_RANGE),
+        density: pick(g, DENSITY_RANGE),
+        damping,
+        ..Material::LIVER
+    }
+    .with_poissons_ratio(pick(g, (0.3, POISSONS_RATIO_RANGE.1)));
+    if g.below(2) == 0 {
+        material = material.with_volume_term();
+    }
+    let spacing = [1e-5f32, 1e-3, 1e-1, 10.0][g.below(4) as usize];
+    let split = if g.below(2) == 0 {
+        Split::Five
+    } else {
+        Split::Six
+    };
+    let b = TetBox::new([2, 1, 1], spacing, split);
+    let mut m: Box<Model<12, 64, 16>> = Box::default();
+    b.build(&material, &mut *m.edit())?;
+    for (name, mut integ) in each::<12, 64, 16>() {
+        let Some(dt) = m.safe_step(&*integ) else {
+            continue;
+        };
+        let mesh = m.mesh();
+        let mut state: Box<springmesh::State<12>> = Box::default();
+        state.reset(&mesh)?;
+        let r = integ.step(&mesh, &(), &mut state, dt);
+        assert!(
+            r.is_ok(),
+            "{name}: safe step {dt:e} s of {material:?} at {spacing} m: {r:?}"
+        );
+    }
+    Ok(())
+}
+
+/// The limiter at every magnitude: a probe on the model's mesh, stiff as it may be, its tool
+/// 10^-6 to 10^30 m from a node, in contact or grasping; every tick checked as in
+/// `check_probe`.
+fn clip_at_a_magnitude(
+    g: &mut Gen,
+    m: &mut Campaign,
+    probe: &mut springmesh::Probe<4>,
+) -> Result<(), Error> {
+    let n = m.node_count();
+    if n == 0 {
+        return Ok(());
+    }
+    let dt = 1e-3;
+    let k = m.max_coupling_stiffness(dt, 0.0);
+    let settings = springmesh::ProbeSettings::new(
+        if k.is_finite() && k > 0.0 {
+            k * 0.5
+        } else {
+            1.0
+        },
+        0.0,
+        g.extreme(),
+        g.extreme(),
+        dt,
+    );
+    let mesh = m.mesh();
+    let mut scratch = m.state().clone();
+    probe.configure(settings, &mesh, &mut scratch)?;
+    let node = m.positions()[g.below(n as u64) as usize];
+    let at = springmesh::Tool::new(node, 1e-3);
+    if g.below(2) == 0 {
+        probe.grasp(&mesh, m.state(), at)?;
+    }
+    for _ in 0..3 {
+        let d = 10f32.powi(g.below(37) as i32 - 6);
+        let dir = Vec3::new(g.below(3) as f32 - 1.0, g.below(3) as f32 - 1.0, 1.0);
+        let radius = if g.below(2) == 0 { 1e-3 } else { d };
+        let tool = springmesh::Tool::new(node + dir * d, radius);
+        match probe.tick(&mesh, m.state(), tool) {
+            Ok(f) => check_probe(probe, f),
+            // A tool so far out that its squared distance from the origin overflows.
+            Err(Error::CouplingOverflow | Error::OutOfRange(Param::Position)) => {}
+            Err(e) => panic!("a good tool refused with {e:?}"),
+        }
+    }
+    Ok(())
+}
+
+/// The property campaign over the public API: `SPRINGMESH_CAMPAIGN` generated calls (10^6 by
+/// default). No call panics; a refused call leaves the model bit for bit as it was; every
+/// state a step hands on with `Ok` is finite, and so is every probe force, within its limit
+/// and balanced by the mesh forces (checked in `call`). Beside the model's own calls: the
+/// fixed-point kernel near its ranges, the limiter at every magnitude, probe settings at
+/// their extremes and safe steps at the corners of the material ranges.
 #[test]
 fn reliability_campaign() {
     let total: u64 = std::env::var("SPRINGMESH_CAMPAIGN")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(100_000);
+        .unwrap_or(1_000_000);
     let mut g = Gen(0x5eed_1234_abcd_0042);
     let mut m: Box<Campaign> = Box::default();
     let mut probe: springmesh::Probe<4> = springmesh::Probe::new();
@@ -516,15 +716,16 @@ fn reliability_campaign() {
             m.clear();
         }
     }
+    let ticks = TICKS_CHECKED.load(std::sync::atomic::Ordering::Relaxed);
     println!(
-        "reliability campaign: {total} calls, {steps_ok} accepted, {refused} refused with the model unchanged, {diverged} divergences reported, 0 panics"
+        "reliability campaign: {total} calls, {steps_ok} accepted, {refused} refused with the model unchanged, {diverged} divergences reported, 0 panics; {ticks} probe ticks with 0 imbalances and 0 forces over the limit"
     );
     assert!(refused > total / 10 && steps_ok > total / 10);
 }
 
 /// The integrators by name, with the golden settings, for a state of `N` nodes.
-fn each<const N: usize, const S: usize>() -> Vec<(&'static str, Box<dyn springmesh::Integrator<N>>)>
-{
+fn each<const N: usize, const S: usize, const T: usize>(
+) -> Vec<(&'static str, Box<dyn springmesh::Integrator<N>>)> {
     use springmesh::{ExplicitEuler, ImplicitEuler, Pbd, SemiImplicitEuler, Xpbd};
     vec![
         ("explicit_euler", Box::new(ExplicitEuler)),
@@ -532,8 +733,8 @@ fn each<const N: usize, const S: usize>() -> Vec<(&'static str, Box<dyn springme
         ("stormer_verlet", Box::new(StormerVerlet::<N>::new())),
         ("position_verlet", Box::new(springmesh::PositionVerlet)),
         ("implicit_euler", Box::new(ImplicitEuler::<N>::new())),
-        ("pbd", Box::new(Pbd::<N>::new())),
-        ("xpbd", Box::new(Xpbd::<N, S>::new())),
+        ("pbd", Box::new(Pbd::<N, T>::new())),
+        ("xpbd", Box::new(Xpbd::<N, S, T>::new())),
     ]
 }
 
@@ -576,7 +777,7 @@ fn sag(
 /// and at 10 m moves alike under every integrator.
 #[test]
 fn reliability_results_do_not_depend_on_placement() {
-    for (name, mut integ) in each::<{ BLOCK.node_count() }, { BLOCK.spring_count() }>() {
+    for (name, mut integ) in each::<{ BLOCK.node_count() }, { BLOCK.spring_count() }, 0>() {
         let at0 = sag(Vec3::ZERO, name, &mut *integ);
         for d in [1.0f32, 10.0] {
             let at = sag(Vec3::new(d, d, d), name, &mut *integ);
@@ -606,7 +807,7 @@ fn reliability_small_steps_lose_no_motion() {
         * (std::f64::consts::PI / (2.0 * (2.0 * n + 1.0))).sin();
     let period = 2.0 * std::f64::consts::PI / w;
     let dt = (period / 1.0e4) as f32;
-    for (name, mut integ) in each::<NODES, { NODES - 1 }>() {
+    for (name, mut integ) in each::<NODES, { NODES - 1 }, 0>() {
         let mut m: Box<Model<NODES, { NODES - 1 }, 0>> = Box::default();
         for i in 0..NODES {
             m.add_node(Vec3::new(i as f32 * l0, 0.0, 0.0), mass)
@@ -703,4 +904,185 @@ fn reliability_every_valid_material_builds() {
         }
     }
     assert_eq!(built, 72);
+}
+
+/// A fixed-point step whose square-root refinement overflows `u32` reports `Overflow`, as the
+/// rest of the loop does, instead of panicking under overflow checks (this profile's).
+#[test]
+fn reliability_fixed_spring_loop_reports_overflow_instead_of_panicking() {
+    use springmesh::fixed::{FixedBuffer, FixedState, Method};
+    let mut b: Box<MeshBuffer<12, 64>> = Box::default();
+    TetBox::new([2, 1, 1], 10.0, Split::Six)
+        .build(&Material::LIVER, &mut *b)
+        .unwrap();
+    b.pin_all(&[0, 3]).unwrap();
+    let mut fb: Box<FixedBuffer<12, 64>> = Box::default();
+    fb.convert(&b.mesh(), 1e-3, Vec3::new(0.0, -9.81, 0.0))
+        .unwrap();
+    let mut fs: Box<FixedState<12, 64>> = Box::default();
+    fs.reset(&fb.mesh()).unwrap();
+    for _ in 0..8 {
+        Method::PositionVerlet
+            .step(&fb.mesh(), &[], &mut fs)
+            .unwrap();
+    }
+    fs.set_position(11, Vec3::new(10.0, -0.05, 0.05)).unwrap();
+    let got = Method::PositionVerlet.step(&fb.mesh(), &[], &mut fs);
+    // Node 11 now lies 7 cm from node 1, across a 17 m body diagonal of the first cell.
+    assert_eq!(got, Err(Error::Overflow { node: 1 }));
+}
+
+/// The largest of `|device + sum of mesh forces|` over the axes, and the device force's
+/// magnitude it is measured against (both in f64, then rounded).
+fn imbalance<const G: usize>(probe: &springmesh::Probe<G>, device: Vec3) -> (f32, f32) {
+    let mut sum = [device.x as f64, device.y as f64, device.z as f64];
+    for (_, f) in probe.mesh_forces() {
+        sum[0] += f.x as f64;
+        sum[1] += f.y as f64;
+        sum[2] += f.z as f64;
+    }
+    let worst = sum.iter().fold(0.0f64, |a, s| a.max(s.abs()));
+    let d = [device.x, device.y, device.z].map(f64::from);
+    let length = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    (worst as f32, length as f32)
+}
+
+/// A limiter that clips a raw force many orders larger than its limit still leaves the
+/// device force and the mesh forces summing to zero: a grasped 4 x 4 sheet, the tool 100 m
+/// away, and then at every magnitude from 1 mm to 1e30 m.
+#[test]
+fn reliability_clipped_coupling_forces_sum_to_zero() {
+    let mut m: Box<Model<16, 64>> = Box::default();
+    SquareMesh::uniform(4, 4, 0.01, 0.1, P)
+        .build(&mut *m.edit())
+        .unwrap();
+    let settings = springmesh::ProbeSettings::new(100.0, 0.0, 1.0, 0.05, 1e-3);
+    let mut probe: springmesh::Probe<4> = m.new_probe(settings).unwrap();
+    let node = m.rest_positions()[5];
+    let tool = springmesh::Tool::new(node, 0.001);
+    probe.grasp(&m.mesh(), m.state(), tool).unwrap();
+    assert_eq!(probe.coupled().count(), 1);
+    let far = springmesh::Tool::new(node + Vec3::new(100.0, 0.0, 0.0), 0.001);
+    let device = probe.tick(&m.mesh(), m.state(), far).unwrap();
+    let (worst, scale) = imbalance(&probe, device);
+    println!("tool 100 m away: device {device:?}, imbalance {worst:e} N");
+    assert!((device.length() - 0.05).abs() < 1e-6, "{device:?}");
+    assert!(
+        worst <= 1e-6 * scale,
+        "imbalance {worst:e} N against {scale:e} N"
+    );
+    for exp in -3..=30 {
+        for sign in [1.0f32, -1.0] {
+            let d = sign * 10f32.powi(exp);
+            let mut p = probe.clone();
+            p.grasp(&m.mesh(), m.state(), tool).unwrap();
+            for off in [Vec3::new(d, 0.0, 0.0), Vec3::new(d, -d, 0.5 * d)] {
+                let t = springmesh::Tool::new(node + off, 0.001);
+                let Ok(device) = p.tick(&m.mesh(), m.state(), t) else {
+                    continue;
+                };
+                let (worst, scale) = imbalance(&p, device);
+                assert!(
+                    worst <= 1e-6 * scale,
+                    "offset {off:?}: device {device:?}, imbalance {worst:e} N"
+                );
+            }
+        }
+    }
+}
+
+/// A force or slew limit too small for its square to be a normal `f32` is refused: such a
+/// limit would never be applied (the force's squared length underflows to zero).
+#[test]
+fn reliability_force_limits_too_small_to_apply_are_refused() {
+    let mut m: Box<Model<16, 64>> = Box::default();
+    SquareMesh::uniform(4, 4, 0.01, 0.1, P)
+        .build(&mut *m.edit())
+        .unwrap();
+    for (max_force, max_slew) in [(1e-25, 1e-4), (1.0, 1e-30), (1e-30, 1e-25)] {
+        let settings = springmesh::ProbeSettings::new(100.0, 0.01, max_force, max_slew, 1e-4);
+        assert_eq!(
+            m.new_probe::<4>(settings).err(),
+            Some(Error::OutOfRange(Param::Limit)),
+            "max_force {max_force:e} N, max_slew {max_slew:e} N"
+        );
+    }
+    // The smallest accepted limits are applied: a 1 mm press stays within them.
+    let (max_force, max_slew) = (
+        springmesh::probe::LIMIT_RANGE.0,
+        springmesh::probe::LIMIT_RANGE.0,
+    );
+    let settings = springmesh::ProbeSettings::new(100.0, 0.01, max_force, max_slew, 1e-4);
+    let mut probe: springmesh::Probe<4> = m.new_probe(settings).unwrap();
+    let node = m.rest_positions()[5];
+    let tool = springmesh::Tool::new(node + Vec3::new(0.0, 0.0, 0.004), 0.005);
+    for _ in 0..3 {
+        let f = probe.tick(&m.mesh(), m.state(), tool).unwrap();
+        assert!(f.length() <= max_force, "{f:?} over {max_force:e} N");
+        assert!(f.length() > 0.0, "{f:?}");
+    }
+}
+
+/// `safe_step` is a step that a step accepts, or `None`: never `Some(0.0)` (a mesh so stiff
+/// that its bound underflows) and never more than `MAX_STEP` (a mesh so soft that its bound
+/// is longer than a step may be).
+#[test]
+fn reliability_safe_step_is_a_step_that_works() {
+    use springmesh::{Damping, Integrator, PositionVerlet};
+    let stiff = Material {
+        youngs_modulus: 1e12,
+        damping: Damping::StiffnessProportional { time: 10.0 },
+        ..Material::LIVER
+    }
+    .with_poissons_ratio(0.49)
+    .with_volume_term();
+    let soft = Material {
+        youngs_modulus: springmesh::material::YOUNGS_MODULUS_RANGE.0,
+        density: springmesh::material::DENSITY_RANGE.1,
+        damping: Damping::StiffnessProportional { time: 0.0 },
+        ..Material::LIVER
+    };
+    for (what, material, spacing) in [("stiff", stiff, 1e-6f32), ("soft", soft, 10.0)] {
+        let b = TetBox::new([2, 1, 1], spacing, Split::Five);
+        let mut m: Box<Model<12, 64, 16>> = Box::default();
+        b.build(&material, &mut *m.edit()).unwrap();
+        let dt = m.safe_step(&PositionVerlet);
+        println!("{what}: safe step {dt:?}");
+        if let Some(dt) = dt {
+            assert!(
+                dt > 0.0 && dt <= springmesh::integrate::MAX_STEP,
+                "{what}: {dt:e} s"
+            );
+            let mesh = m.mesh();
+            let mut state: Box<springmesh::State<12>> = Box::default();
+            state.reset(&mesh).unwrap();
+            PositionVerlet
+                .step(&mesh, &(), &mut state, dt)
+                .unwrap_or_else(|e| panic!("{what}: a step of {dt:e} s: {e}"));
+        }
+    }
+}
+
+/// Whether a Poisson's ratio can be had is the mesh's to say (its springs alone give some
+/// nu, and a volume term only raises it): `TetSource::check_material` tells, before a
+/// build, exactly what the build would refuse for the material's sake.
+#[test]
+fn reliability_check_material_refuses_what_the_build_refuses() {
+    use springmesh::mesh::TetSource;
+    let low = Material::LIVER.with_poissons_ratio(0.0).with_volume_term();
+    assert_eq!(low.validate(), Ok(()));
+    for split in [Split::Five, Split::Six] {
+        let b = TetBox::new([2, 2, 2], 0.01, split);
+        for nu in [0.0f32, 0.05, 0.1, 0.2, 0.25, 0.3, 0.45, 0.49] {
+            let material = Material::LIVER.with_poissons_ratio(nu).with_volume_term();
+            let mut m: Box<Model<27, 200, 64>> = Box::default();
+            let built = b.build(&material, &mut *m.edit());
+            assert_eq!(b.check_material(&material), built, "{split:?} nu {nu}");
+        }
+        assert_eq!(
+            b.check_material(&low),
+            Err(Error::OutOfRange(Param::PoissonsRatio)),
+            "{split:?}"
+        );
+    }
 }

@@ -142,6 +142,9 @@ impl<const N: usize, const S: usize> Default for FixedBuffer<N, S> {
 /// Bytes of a node's record in the state ([`FixedState`](super::FixedState)).
 const NODE_BYTES: u16 = 36;
 
+/// The largest length shift `S`: the longest rest length below 256 m (2^(8 + 24 - 13)).
+const MAX_SHIFT: i32 = 18;
+
 /// Nodes of a fixed-point mesh, at most: a spring keeps its nodes' byte offsets in `u16`.
 pub const MAX_NODES: usize = 1820;
 
@@ -196,7 +199,8 @@ impl<const N: usize, const S: usize> FixedBuffer<N, S> {
     ///   [`MAX_DEGREE`] springs);
     /// - `NonPositive(TimeStep)`, `NonFinite(Force)` for gravity;
     /// - `OutOfRange(Position)` for a node beyond +-64 m; `OutOfRange(RestLength)` for a
-    ///   spring shorter than a quarter of the longest, or a repulsive spring (not supported);
+    ///   spring shorter than a quarter of the longest, one of 256 m or more, or a repulsive
+    ///   spring (not supported);
     /// - `OutOfRange(Stiffness)`, `OutOfRange(Mass)` when a coefficient or a weight falls
     ///   outside its format (a step far too small or too large for the springs and masses).
     ///
@@ -267,6 +271,11 @@ impl<const N: usize, const S: usize> FixedBuffer<N, S> {
         } else {
             (log2_floor(longest) + POSITION_BITS - 13).max(0)
         };
+        // Nodes within +-64 m are at most 222 m apart (shift 18): a longer rest length is a
+        // spring no position in range can relax.
+        if shift > MAX_SHIFT {
+            return Err(Error::OutOfRange(Param::RestLength));
+        }
         let length_scale = POSITION_BITS - shift;
         let kappa = if coefficient > 0.0 {
             COEFFICIENT_BITS as i32 - 1 - log2_floor(coefficient)

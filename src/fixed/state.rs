@@ -239,8 +239,14 @@ impl<const N: usize, const S: usize> FixedState<N, S> {
 
     /// Sets every inverse length exactly from the positions: an integer square root (16
     /// fixed iterations) and a division a spring. Run by a step after `set_position`.
-    pub(crate) fn refresh(&mut self, mesh: &FixedMesh<'_>) {
+    /// Returns the lower node of the first spring now shorter than 2^11 length units (an
+    /// inverse length of 2^16 or more): below half of any rest length, and out of the spring
+    /// loop's range, whose Newton step would wrap. A step ends a spring only within it (its
+    /// check bounds `rest R` below 2^28 with rest lengths of 2^12 or more), so only a moved
+    /// node brings one in.
+    pub(crate) fn refresh(&mut self, mesh: &FixedMesh<'_>) -> Option<u16> {
         let last = self.nodes.saturating_sub(1);
+        let mut short = None;
         for (r, sp) in self.r.iter_mut().zip(mesh.springs) {
             let (a, b) = (
                 self.node[(sp.i() as usize).min(last)].x,
@@ -248,7 +254,11 @@ impl<const N: usize, const S: usize> FixedState<N, S> {
             );
             let l = format::length_units(a, b, mesh.shift).max(1);
             *r = (((1u64 << INVERSE_BITS) + l / 2) / l).min(u32::MAX as u64) as u32;
+            if *r >> 16 != 0 && short.is_none() {
+                short = Some(sp.i().min(sp.j()));
+            }
         }
-        self.stale = false;
+        self.stale = short.is_some();
+        short
     }
 }

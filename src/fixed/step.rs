@@ -34,9 +34,11 @@ impl Method {
     /// Advances `state` by one step of the mesh's `dt` under its gravity and the point
     /// `loads`. Refused, nothing changed: `StateMismatch` (the state was reset for another
     /// mesh), `IndexOutOfRange` (a load's node), `OutOfRange(Force)` (a load of 2^24 units or
-    /// more). After the step: `Overflow { node }` when a value left its range (the ranges are
-    /// in the [module doc](super) and in [`format`](super::format)); the state is then not to
-    /// be used further without a reset.
+    /// more). After the step, or before it when a node moved by
+    /// [`set_position`](FixedState::set_position) left a spring below half its rest length:
+    /// `Overflow { node }` when a value left its range (the ranges are in the
+    /// [module doc](super) and in [`format`](super::format)); the state is then not to be
+    /// used further without a reset.
     pub fn step<const N: usize, const S: usize>(
         self,
         mesh: &FixedMesh<'_>,
@@ -58,7 +60,9 @@ impl Method {
         // Position Verlet evaluates its forces half a step on: its state is kept there.
         let check_ahead = state.set_ahead(self == Method::PositionVerlet);
         if state.stale {
-            state.refresh(mesh);
+            if let Some(node) = state.refresh(mesh) {
+                return Err(Error::Overflow { node });
+            }
         }
         let mut g = [0i32; 3];
         let mut carry = state.carry;

@@ -83,10 +83,22 @@ pub trait Integrator<const N: usize> {
     ) -> Result<StepReport, Error>;
 
     /// A step (s) this integrator is stable at for `mesh` near the positions of `state`, from
-    /// the Gershgorin bounds of [`stability`](crate::stability); `None` where no step is
-    /// guaranteed (explicit Euler with an undamped spring). Set-up work, `O(N + S)`; it uses
-    /// the state's force buffer as scratch.
+    /// the Gershgorin bounds of [`stability`](crate::stability), and always one that
+    /// [`check_step`] accepts (at most [`MAX_STEP`]). `None` where no step is guaranteed:
+    /// explicit Euler with an undamped spring, or a mesh so stiff that its bound rounds below
+    /// the smallest `f32`. Set-up work, `O(N + S)`; it uses the state's force buffer as
+    /// scratch.
     fn safe_step(&self, mesh: &Mesh<'_>, state: &mut State<N>) -> Option<f32>;
+}
+
+/// A bound as a step that [`check_step`] accepts: longer than [`MAX_STEP`] is `MAX_STEP` (a
+/// mesh so soft, or with no springs, that any step is stable); zero, below or NaN is `None`
+/// (a mesh so stiff that its bound rounds to nothing).
+pub(crate) fn usable_step(bound: Option<f32>) -> Option<f32> {
+    let dt = bound?;
+    // Not `min`, which takes NaN for the other operand.
+    let dt = if dt > MAX_STEP { MAX_STEP } else { dt };
+    check_step(dt).is_ok().then_some(dt)
 }
 
 /// A borrowed integrator steps as the integrator does.

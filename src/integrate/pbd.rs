@@ -253,7 +253,9 @@ impl<const N: usize, const T: usize> Integrator<N> for Pbd<N, T> {
     fn safe_step(&self, mesh: &Mesh<'_>, state: &mut State<N>) -> Option<f32> {
         // The prediction is a symplectic-Euler kick and drift with the spring forces; the
         // constraints only ever shorten what would have moved.
-        Some(crate::stability::bounds(mesh, state).symplectic_step())
+        super::usable_step(Some(
+            crate::stability::bounds(mesh, state).symplectic_step(),
+        ))
     }
 }
 

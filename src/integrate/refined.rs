@@ -41,7 +41,7 @@ macro_rules! explicit_integrator {
                 $mesh: &$crate::mesh::Mesh<'_>,
                 $state: &mut $crate::state::State<N>,
             ) -> Option<f32> {
-                $safe
+                $crate::integrate::usable_step($safe)
             }
         }
     };

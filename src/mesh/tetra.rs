@@ -59,6 +59,18 @@ pub trait TetSource {
     {
         build(self, material, model)
     }
+
+    /// What a build of this mesh would refuse, whatever the buffer's capacities, with nothing
+    /// written: the material's own ranges ([`Material::validate`]), the mesh's checks, and a
+    /// Poisson's ratio this mesh cannot have (`OutOfRange(PoissonsRatio)` when it is below
+    /// what its springs alone give, for [`Elasticity::SpringsAndVolume`]: that floor is set by
+    /// the mesh's geometry, so `validate` cannot know it). `O(nodes x candidates)`, like the build.
+    fn check_material(&self, material: &Material) -> Result<(), Error>
+    where
+        Self: Sized,
+    {
+        check_material(self, material)
+    }
 }
 
 /// How a box lattice splits each cube.
@@ -579,33 +591,9 @@ fn write<const N: usize, const S: usize, const T: usize>(
     if T > 0 && model.mesh().tetrahedra().len() + src.tetrahedron_count() > T {
         return Err(Error::CapacityExceeded(Capacity::Tetrahedra));
     }
-    for i in 0..n {
-        finite_vec(src.node(i), Param::Position)?;
-    }
-    let corners = |tet: [u16; 4]| tet.map(|i| src.node(i as usize));
-    for t in 0..src.tetrahedron_count() {
-        let tet = src.tetrahedron(t);
-        if tet.iter().any(|&i| i as usize >= n) {
-            return Err(Error::IndexOutOfRange);
-        }
-        let q = quality(corners(tet));
-        if q < 0.0 {
-            return Err(Error::InvertedTetrahedron);
-        }
-        if q.is_nan() || q < MIN_QUALITY {
-            return Err(Error::DegenerateTetrahedron);
-        }
-    }
-    let volume = |tet: [u16; 4]| signed_volume(corners(tet));
-    let mut edges = 0;
+    let volume = |tet: [u16; 4]| signed_volume(tet.map(|i| src.node(i as usize)));
     let mut s = Star::new();
-    for a in (0..n).map(|a| a as u16) {
-        star(src, a, volume, &mut s)?;
-        if s.volume <= 0.0 {
-            return Err(Error::UnusedNode);
-        }
-        edges += s.partners.len();
-    }
+    let edges = check_mesh(src, &mut s)?;
     if model.spring_count() + edges > S {
         return Err(Error::CapacityExceeded(Capacity::Springs));
     }
@@ -656,6 +644,52 @@ fn write<const N: usize, const S: usize, const T: usize>(
                 VolumeTerm::new(volume_stiffness, volume_damping),
             )?;
         }
+    }
+    Ok(())
+}
+
+/// Checks `src`'s positions, indices, tetrahedra and nodes, as a build does; returns its
+/// number of edges (the springs it would make). `s` is the build's star, lent as scratch.
+fn check_mesh(src: &impl TetSource, s: &mut Star) -> Result<usize, Error> {
+    let n = src.node_count();
+    for i in 0..n {
+        finite_vec(src.node(i), Param::Position)?;
+    }
+    let corners = |tet: [u16; 4]| tet.map(|i| src.node(i as usize));
+    for t in 0..src.tetrahedron_count() {
+        let tet = src.tetrahedron(t);
+        if tet.iter().any(|&i| i as usize >= n) {
+            return Err(Error::IndexOutOfRange);
+        }
+        let q = quality(corners(tet));
+        if q < 0.0 {
+            return Err(Error::InvertedTetrahedron);
+        }
+        if q.is_nan() || q < MIN_QUALITY {
+            return Err(Error::DegenerateTetrahedron);
+        }
+    }
+    let volume = |tet: [u16; 4]| signed_volume(corners(tet));
+    let mut edges = 0;
+    for a in (0..n).map(|a| a as u16) {
+        star(src, a, volume, s)?;
+        if s.volume <= 0.0 {
+            return Err(Error::UnusedNode);
+        }
+        edges += s.partners.len();
+    }
+    Ok(edges)
+}
+
+/// [`TetSource::check_material`]: the build's checks of the mesh and the material, and the
+/// calibration of the volume terms, with nothing written.
+fn check_material(src: &impl TetSource, material: &Material) -> Result<(), Error> {
+    material.validate()?;
+    let mut s = Star::new();
+    check_mesh(src, &mut s)?;
+    if material.elasticity == Elasticity::SpringsAndVolume {
+        let volume = |tet: [u16; 4]| signed_volume(tet.map(|i| src.node(i as usize)));
+        calibrate(src, material, volume, &mut s)?;
     }
     Ok(())
 }

@@ -35,9 +35,15 @@ pub(crate) unsafe fn accumulate(
             >> 12;
         let r0 = *rk;
         let q = (r0.wrapping_mul(r0) >> 12).wrapping_mul(l2);
-        let r1 = (((3u32 << 30).wrapping_sub(q) >> 16).wrapping_mul(r0) + (1 << 14)) >> 15;
+        let r1 = (((3u32 << 30).wrapping_sub(q) >> 16)
+            .wrapping_mul(r0)
+            .wrapping_add(1 << 14))
+            >> 15;
         let q = (r1.wrapping_mul(r1) >> 12).wrapping_mul(l2);
-        let r1 = (((3u32 << 30).wrapping_sub(q) >> 16).wrapping_mul(r1) + (1 << 14)) >> 15;
+        let r1 = (((3u32 << 30).wrapping_sub(q) >> 16)
+            .wrapping_mul(r1)
+            .wrapping_add(1 << 14))
+            >> 15;
         *rk = r1;
         let rest = s.rest as u32;
         let rho = rest.wrapping_mul(r1);
