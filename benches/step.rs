@@ -3,6 +3,7 @@
 //! `cargo bench --bench step`; the README's table of ns per spring per step comes from it.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use springmesh::integrate::Refined;
 use springmesh::mesh::{SpringParams, SquareMesh};
 use springmesh::{
     ExplicitEuler, ImplicitEuler, Integrator, Model, NewtonSettings, Pbd, PbdSettings,
@@ -47,6 +48,11 @@ fn run<const N: usize, const S: usize>(c: &mut Criterion, columns: u16, rows: u1
     bench("semi_implicit_euler", &mut SemiImplicitEuler);
     bench("stormer_verlet", &mut *Box::new(StormerVerlet::<N>::new()));
     bench("position_verlet", &mut PositionVerlet);
+    // Written for cores without a fast square root: on x86 the exact step has SSE's.
+    bench(
+        "position_verlet_refined",
+        &mut *Box::new(Refined::<PositionVerlet, S>::new(PositionVerlet)),
+    );
     // Implicit Euler with the firmware's golden caps: 2 Newton x 20 CG, fixed work.
     let settings = NewtonSettings {
         newton_iterations: 2,

@@ -17,7 +17,15 @@ read from the firmware's disassembly:
   branch: taken 3 (the TRM's 2 to 4), not taken 1
 
 A step is then springs x (spring loop) + nodes x (the integrator's node loops) + the rest,
-taken as the fitted constant c (INSTRUCTIONS.txt, fit.py) at 2 cycles an instruction."""
+taken as the fitted constant c (INSTRUCTIONS.txt, fit.py) at 2 cycles an instruction.
+
+Flash wait states, an assumption silicon must confirm: a mesh built at run time is in RAM
+(none); a baked mesh's tables are read from flash every step, at 5 wait states (an STM32F4 at
+168 MHz), and stream through the ART accelerator's 8-line data cache, so each 16-byte line of
+the spring table (16 bytes a spring) and of the inverse masses (4 a node) costs 5 cycles once a
+step. Code is taken to run from the ART's instruction cache (the loops are a few hundred bytes)
+with no wait state after its first pass. The MPS2 boards' memories have no wait states: the
+model is for the chip."""
 import re
 import subprocess
 import sys
@@ -117,11 +125,21 @@ def loop_costs(elf):
     return costs
 
 
+WAIT_STATES = 5
+LINE = 16
+
+
+def flash_stalls(nodes, springs):
+    """Cycles a step of a baked mesh waits on flash, by the assumption in the header."""
+    return WAIT_STATES * -(-(16 * springs + 4 * nodes) // LINE)
+
+
 def main():
     elf, counts = sys.argv[1], sys.argv[2]
     costs = loop_costs(elf)
     fits = fit.fits(open(counts).read().splitlines())
-    meshes = [("box-7x5x5-six", 288, 1527), ("lobe (baked)", 840, 4674)]
+    # (name, nodes, springs, tables in flash)
+    meshes = [("box-7x5x5-six", 288, 1527, False), ("lobe (baked, flash waits included)", 840, 4674, True)]
     budget = 168_000
     if "--markdown" in sys.argv:
         print("| loop | instructions an item | cycles an item (model) |")
@@ -132,15 +150,15 @@ def main():
             print(f"| {key} | {i:.1f} a {item} | {c:.1f} |")
         print()
         print("| step | cycles a spring | cycles a node | "
-              + " | ".join(f"{m} ({n} nodes, {s} springs): cycles, 1 kHz at 168 MHz" for m, n, s in meshes) + " |")
+              + " | ".join(f"{m} ({n} nodes, {s} springs): cycles, 1 kHz at 168 MHz" for m, n, s, _ in meshes) + " |")
         print("|---|---:|---:|" + "---:|" * len(meshes))
         for name, (springs, nodes) in STEPS.items():
             cs = costs[springs][1]
             cn = sum(costs[k][1] for k in nodes)
             c0 = 2 * fits[name][2] if name in fits else 0
             cells = []
-            for _, n, s in meshes:
-                total = s * cs + n * cn + c0
+            for _, n, s, flash in meshes:
+                total = s * cs + n * cn + c0 + (flash_stalls(n, s) if flash else 0)
                 cells.append(f"{total:,.0f}, {'fits' if total <= budget else 'over'}")
             print(f"| {name} | {cs:.1f} | {cn:.1f} | " + " | ".join(cells) + " |")
     else:

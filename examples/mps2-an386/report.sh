@@ -104,8 +104,9 @@ elf=target/thumbv7em-none-eabihf/release/springmesh-mps2-an386
   echo "Cycles, estimated from the loops' own instructions by the Cortex-M4 TRM's timings"
   echo "(\`python3 cycles.py ELF target/instructions.txt --markdown\`; the model is written out in its header:"
   echo "FPU ops 1 cycle, VMLA 3, VDIV and VSQRT 14, VLDM/VSTM 1 + n, loads 2 (1 when pipelined), taken"
-  echo "branches 3; the rest of a step at 2 cycles an instruction). QEMU counts no cycles; only silicon"
-  echo "measures them:"
+  echo "branches 3; the rest of a step at 2 cycles an instruction; a baked mesh's tables read from flash"
+  echo "at 5 wait states a 16-byte line, as on an STM32F4 at 168 MHz, the code from the ART's cache). QEMU"
+  echo "counts no cycles; only silicon measures them, the flash waits among them:"
   echo
   python3 cycles.py "$elf" target/instructions.txt --markdown
   echo
@@ -116,11 +117,11 @@ elf=target/thumbv7em-none-eabihf/release/springmesh-mps2-an386
   echo "Volume terms (\`Material::with_volume_term\`): the two boxes counted again with them, the same"
   echo "nodes and springs, so the difference is the tetrahedra's; with the liver's dampers (\`c_v = tau k_v\`)"
   echo "and without (damping by ratio: the volume loop then skips the rate and the velocities); the largest"
-  echo "box from the fit above (\`python3 volume.py target/instructions.txt\`). A volume term is 8 bytes beside its 12-byte"
+  echo "box by the cycle model, probe included (\`python3 volume.py ELF target/instructions.txt\`). A volume term is 8 bytes beside its 12-byte"
   echo "tetrahedron: in RAM in a \`MeshBuffer\` (which keeps room for them), in flash in a baked mesh that has them."
   echo "PBD's figure is its ten sweeps of the volume constraints (there they are constraints, as in XPBD):"
   echo
-  python3 volume.py target/instructions.txt
+  python3 volume.py "$elf" target/instructions.txt
 } > reports/instructions.md
 
 python3 - <<'PY'

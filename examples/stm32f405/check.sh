@@ -1,25 +1,20 @@
 #!/usr/bin/env bash
 # The STM32F405 firmware under QEMU's netduinoplus2, run by .ci/run: its hashes equal the
-# host's rows for the same scenarios, both haptic loops ran every tick on time without an
-# error, the image fits the chip with its peak stack (the link fails if the statics alone do
+# host's rows for the same scenarios, both haptic loops ran every tick without missing a
+# period or an error, the image fits the chip with its peak stack (the link fails if the statics alone do
 # not), and the defmt build links and runs to the same verdict.
 set -euo pipefail
 cd "$(dirname "$0")"
 golden=../../host-tests/golden/hashes.txt
-elf=target/thumbv7em-none-eabihf/release/springmesh-stm32f405
-
-# .text + .rodata + .data (flash) and .data + .bss (RAM) of the ELF, in bytes.
-sizes() {
-  arm-none-eabi-size -A "$elf" |
-    awk '$1==".text"{t=$2} $1==".rodata"{r=$2} $1==".data"{d=$2} $1==".bss"{b=$2} END{print t + r + d, d + b}'
-}
+elf=${CARGO_TARGET_DIR:-target}/thumbv7em-none-eabihf/release/springmesh-stm32f405
+source sizes.sh
 
 cargo build -q --release
 out=$(timeout 600 cargo run -q --release | tr -d '\r')
 echo "$out" | grep -v '^hash '
 echo "$out" | grep -q '^done, 0 failures$'
-[ "$(echo "$out" | grep -c ': 139 nodes 746 springs, 1000 ticks at 1 kHz, 0 late, 0 errors, ')" = 2 ] || {
-  echo "a haptic loop ran late, failed or short" >&2
+[ "$(echo "$out" | grep -c ': 139 nodes 746 springs, 1000 ticks at 1 kHz, 0 periods missed, longest tick 0\.[0-9]* periods, 0 errors, ')" = 2 ] || {
+  echo "a haptic loop missed a period, failed or ran short" >&2
   exit 1
 }
 if ! diff <(echo "$out" | grep '^hash ') <(grep -E '^hash (square|tet|contact|haptic) ' "$golden"); then
@@ -27,9 +22,11 @@ if ! diff <(echo "$out" | grep '^hash ') <(grep -E '^hash (square|tet|contact|ha
   exit 1
 fi
 echo "STM32F405 hashes equal the host's ($(echo "$out" | grep -c '^hash ') rows)"
-read -r flash statics < <(sizes)
-stack=$(echo "$out" | sed -n 's/.*peak stack \([0-9]*\) B$/\1/p' | sort -n | tail -1)
-echo "flash $flash B of 1048576; RAM $statics B of statics + $stack B of peak stack = $((statics + stack)) B of 131072"
+read -r flash statics < <(sizes "$elf")
+# The peak stack from the reset stack pointer, the largest of the golden scenarios' and the
+# haptic loops' (main's frame and the exceptions' included).
+stack=$(echo "$out" | sed -n 's/.*peak stack \([0-9]*\) B.*$/\1/p' | sort -n | tail -1)
+echo "flash $flash B of 1048576 (every loadable section); RAM $statics B of statics + $stack B of peak stack from the reset stack pointer = $((statics + stack)) B of 131072"
 [ $((statics + stack)) -le 131072 ] || { echo "statics and stack exceed the chip's 128 KiB" >&2; exit 1; }
 # A static that does not start as zero bits is kept twice, in flash and copied to RAM: only
 # the tick counter's word may (an Option<Mesh> whose None is not zero bits once put 8 KiB here).
@@ -38,6 +35,6 @@ data=$(arm-none-eabi-size -A "$elf" | awk '$1==".data"{print $2}')
 echo ".data holds $data B: the other statics start as zero bits"
 
 cargo build -q --release --features defmt
-read -r flash statics < <(sizes)
+read -r flash statics < <(sizes "$elf")
 timeout 600 cargo run -q --release --features defmt > /dev/null
 echo "defmt build (RTT; its log needs a probe): runs to 0 failures, flash $flash B, statics $statics B"

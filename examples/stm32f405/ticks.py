@@ -7,7 +7,8 @@ that order of mark= arguments; the split starts the step):
 
 The ticks come in the firmware's order: haptic.rs's TICKS a method, METHODS in order. Cycles
 follow the model of examples/mps2-an386/cycles.py (its header states it): each spring and node
-at its loop's modelled cost, the rest of the tick at 2 cycles an instruction."""
+at its loop's modelled cost, the rest of the tick at 2 cycles an instruction, plus the flash
+wait states of the tables the tick reads (WAIT_STATES below states the assumption)."""
 import os
 import sys
 
@@ -20,6 +21,24 @@ METHODS = ["position_verlet", "position_verlet_refined"]
 TICKS = 1000
 NODES, SPRINGS = 139, 746
 BUDGET = 168_000
+# QEMU at -icount shift=4 runs 2^4 ns an instruction: 62,500 instructions a millisecond. That
+# is what "0 periods missed" under QEMU means, not a time on the chip.
+QEMU_BUDGET = 1_000_000 // 16
+
+# Flash wait states, an assumption silicon must confirm: at 168 MHz the F405 reads flash with 5
+# wait states. The baked tables a tick reads (the spring table, 16 bytes a spring; the inverse
+# masses, 4 bytes a node, read by the node loop and again by the probe's contact scan) stream
+# through the ART accelerator's data cache, 8 lines of 16 bytes, so every line of them misses
+# once a tick and costs the 5 wait states. The code is taken to run from the ART's instruction
+# cache (64 lines: the loops are a few hundred bytes) with no wait state after its first pass.
+WAIT_STATES = 5
+LINE = 16
+TABLE_BYTES = SPRINGS * 16 + 2 * NODES * 4
+
+
+def flash_stalls():
+    """Cycles a tick waits on flash by the assumption above."""
+    return WAIT_STATES * -(-TABLE_BYTES // LINE)
 
 
 def ticks(path):
@@ -50,18 +69,21 @@ def main():
         i_loops = SPRINGS * costs[spring][0] + NODES * sum(costs[n][0] for n in nodes)
         c_loops = SPRINGS * costs[spring][1] + NODES * sum(costs[n][1] for n in nodes)
         worst = max(part)
-        est = c_loops + 2 * (worst - i_loops)
+        est = c_loops + 2 * (worst - i_loops) + flash_stalls()
         rows.append((name, min(part), worst, est, steps))
     if "--markdown" in sys.argv:
         print(f"| haptic tick ({NODES} nodes, {SPRINGS} springs) | instructions a step (every one of {TICKS}) "
-              f"| instructions a tick (fewest, most) | cycles, worst tick (model) | of 1 ms at 168 MHz |")
-        print("|---|---:|---:|---:|---:|")
+              f"| instructions a tick (fewest, most) | QEMU: worst tick of its {QEMU_BUDGET:,}-instruction budget "
+              f"| cycles, worst tick (model, {flash_stalls():,} of them flash waits) | chip: of 1 ms at 168 MHz (model) |")
+        print("|---|---:|---:|---:|---:|---:|")
         for name, lo, hi, est, steps in rows:
             st = " or ".join(f"{s:,}" for s in steps)
-            print(f"| {name} | {st} | {lo:,} to {hi:,} | {est:,.0f} | {100 * est / BUDGET:.0f}% |")
+            print(f"| {name} | {st} | {lo:,} to {hi:,} | {100 * hi / QEMU_BUDGET:.0f}% | {est:,.0f} "
+                  f"| {100 * est / BUDGET:.0f}% |")
     else:
         for name, lo, hi, est, steps in rows:
-            print(f"{name}: steps of {steps} instructions, {lo} to {hi} a tick, about {est:.0f} cycles at worst")
+            print(f"{name}: steps of {steps} instructions, {lo} to {hi} a tick ({100 * hi / QEMU_BUDGET:.0f}% of "
+                  f"QEMU's budget), about {est:.0f} cycles at worst ({100 * est / BUDGET:.0f}% of 1 ms by the model)")
 
 
 if __name__ == "__main__":

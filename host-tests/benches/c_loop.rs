@@ -5,7 +5,8 @@
 //!
 //! `cargo bench -p springmesh-host-tests --bench c_loop` (add
 //! `RUSTFLAGS="-C target-cpu=native"` for the native build: the C is then built with
-//! `-march=native` too). Prints, for each mesh and step, the nanoseconds a step of each, their
+//! `-march=native` too; `SPRINGMESH_C_NATIVE=1` builds the C alone with it). Prints the C's
+//! compiler flags first. Prints, for each mesh and step, the nanoseconds a step of each, their
 //! ratio and the kernel's nanoseconds a spring, and checks first that both give the same bits
 //! (both under the flush-to-zero the timing sets); then the time to build the 4,096-node box.
 
@@ -161,6 +162,15 @@ fn main() {
     // Subnormals cost x86 about a hundred cycles an operation, in C and in Rust alike: off,
     // so the ratio is of the loops, not of where the state wandered.
     springmesh_host_tests::flush_subnormals_to_zero();
+    println!(
+        "C: {} (cc crate); kernel: rustc {}",
+        env!("SPRINGMESH_C_FLAGS"),
+        if cfg!(target_feature = "avx") {
+            "with AVX (target-cpu=native or similar)"
+        } else {
+            "for the baseline x86-64 (SSE2)"
+        }
+    );
     square_case!("square-20x10", 20, 10, 50.0, 1.0e-3);
     square_case!("square-40x25", 40, 25, 50.0, 1.0e-3);
     square_case!("cloth-63x63", 63, 63, 5.0, 1.0e-4);

@@ -94,6 +94,7 @@ pub trait Integrator<const N: usize> {
 /// A bound as a step that [`check_step`] accepts: longer than [`MAX_STEP`] is `MAX_STEP` (a
 /// mesh so soft, or with no springs, that any step is stable); zero, below or NaN is `None`
 /// (a mesh so stiff that its bound rounds to nothing).
+#[inline(never)]
 pub(crate) fn usable_step(bound: Option<f32>) -> Option<f32> {
     let dt = bound?;
     // Not `min`, which takes NaN for the other operand.

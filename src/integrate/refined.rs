@@ -86,6 +86,12 @@ impl<const N: usize, I: Advance<N> + Integrator<N>> Explicit<N> for I {
 /// from the exact mode's by f32 rounding (see [`lengths`](crate::lengths)); the golden
 /// hashes have rows of their own for it.
 ///
+/// For cores whose square root and division stall, as the Cortex-M4F's 14-cycle `VSQRT` and
+/// `VDIV` do: there it saves cycles though it runs more instructions. Where they are fast it
+/// costs time: on x86-64, whose exact step takes SSE's square root four lanes at a time, it
+/// is 1.4 to 1.6 times slower (`cargo bench --bench step -- position_verlet`); use the exact
+/// step there.
+///
 /// ```
 /// use springmesh::integrate::Refined;
 /// use springmesh::PositionVerlet;

@@ -591,7 +591,7 @@ fn write<const N: usize, const S: usize, const T: usize>(
     if T > 0 && model.mesh().tetrahedra().len() + src.tetrahedron_count() > T {
         return Err(Error::CapacityExceeded(Capacity::Tetrahedra));
     }
-    let volume = |tet: [u16; 4]| signed_volume(tet.map(|i| src.node(i as usize)));
+    let volume = volumes(src);
     let mut s = Star::new();
     let edges = check_mesh(src, &mut s)?;
     if model.spring_count() + edges > S {
@@ -669,7 +669,7 @@ fn check_mesh(src: &impl TetSource, s: &mut Star) -> Result<usize, Error> {
             return Err(Error::DegenerateTetrahedron);
         }
     }
-    let volume = |tet: [u16; 4]| signed_volume(corners(tet));
+    let volume = volumes(src);
     let mut edges = 0;
     for a in (0..n).map(|a| a as u16) {
         star(src, a, volume, s)?;
@@ -681,6 +681,12 @@ fn check_mesh(src: &impl TetSource, s: &mut Star) -> Result<usize, Error> {
     Ok(edges)
 }
 
+/// The signed volume (m^3) of a tetrahedron of `src` by its nodes: one closure type for every
+/// caller, so that `star` and `calibrate` are built once.
+fn volumes(src: &impl TetSource) -> impl Fn([u16; 4]) -> f32 + Copy + '_ {
+    move |tet| signed_volume(tet.map(|i| src.node(i as usize)))
+}
+
 /// [`TetSource::check_material`]: the build's checks of the mesh and the material, and the
 /// calibration of the volume terms, with nothing written.
 fn check_material(src: &impl TetSource, material: &Material) -> Result<(), Error> {
@@ -688,7 +694,7 @@ fn check_material(src: &impl TetSource, material: &Material) -> Result<(), Error
     let mut s = Star::new();
     check_mesh(src, &mut s)?;
     if material.elasticity == Elasticity::SpringsAndVolume {
-        let volume = |tet: [u16; 4]| signed_volume(tet.map(|i| src.node(i as usize)));
+        let volume = volumes(src);
         calibrate(src, material, volume, &mut s)?;
     }
     Ok(())

@@ -2,7 +2,8 @@
 //!
 //! [`paint`] fills the free stack below the caller's frame (at most [`WINDOW`] bytes, down to
 //! the end of the static data) with a pattern; afterwards the lowest word no longer holding
-//! the pattern marks the deepest point reached ([`Painted::used`]). [`measure`] does both
+//! the pattern marks the deepest point reached ([`Painted::used`] below the painter,
+//! [`Painted::used_from_reset`] from the reset stack pointer). [`measure`] does both
 //! around one call with interrupts masked, so no exception frame is counted; a firmware that
 //! wants its interrupts' stack counted too paints before it enables them.
 
@@ -11,6 +12,8 @@ use core::ptr::{addr_of, read_volatile, write_volatile};
 extern "C" {
     /// End of `.bss` and `.uninit`, from cortex-m-rt's linker script: the stack's floor.
     static _stack_end: u32;
+    /// The reset stack pointer (the top of RAM), from cortex-m-rt's linker script.
+    static _stack_start: u32;
 }
 
 const PAINT: u32 = 0x5AC4_5AC4;
@@ -45,12 +48,25 @@ pub fn paint() -> Painted {
 impl Painted {
     /// The bytes of stack used below the painter's stack pointer since [`paint`].
     pub fn used(&self) -> u32 {
+        (self.sp - self.deepest()) as u32
+    }
+
+    /// The peak stack since [`paint`], from the reset stack pointer: the frames of `main`
+    /// and of everything above the painter included, as the chip's RAM must hold them.
+    // The STM32F405 firmware's (it includes this file); this firmware's figures are per call.
+    #[allow(dead_code)]
+    pub fn used_from_reset(&self) -> u32 {
+        (addr_of!(_stack_start) as usize - self.deepest()) as u32
+    }
+
+    /// The lowest address written since [`paint`].
+    fn deepest(&self) -> usize {
         let mut a = self.bottom;
         // SAFETY: as in `paint`; reads only.
         while a < self.top && unsafe { read_volatile(a as *const u32) } == PAINT {
             a += 4;
         }
-        (self.sp - a) as u32
+        a
     }
 }
 

@@ -6,8 +6,9 @@
 //! (the host's rows); then, for position Verlet and for position Verlet with refined lengths,
 //! 1,000 ticks of the haptic scenario (`host-tests/src/haptic.rs`: the coarse baked lobe read
 //! from flash, pressed by a probe on a scripted path), each with its state hash (the host's
-//! `haptic` rows), the ticks that ran late, the worst DWT cycle counts of a tick and of a step,
-//! and the peak stack, painted before SysTick starts so that the handler's frames count.
+//! `haptic` rows), the periods missed and the longest tick in periods, the worst DWT cycle
+//! counts of a tick and of a step, and the peak stack from the reset stack pointer, painted
+//! before SysTick starts so that the handlers' frames count.
 //!
 //! SysTick, not TIM2: QEMU 7.2's TIM2 model arms each update about the elapsed time late, so
 //! it cannot keep 1 kHz (see the README).
@@ -78,6 +79,8 @@ fn hashes<G>(out: &mut Out, name: &str, run: Scenario<G>, g: &mut G) -> u32 {
 #[entry]
 fn main() -> ! {
     static mut GOLDEN: Goldens = Goldens::new();
+    // Everything below main's frame: start-up, the golden scenarios.
+    let painted = stack::paint();
     let clock = clock::init();
     let mut out = Out::new(clock.apb2);
     say!(out, "clock {} Hz, {}", clock.sysclk, clock.name());
@@ -90,30 +93,37 @@ fn main() -> ! {
     let mut failures = hashes(&mut out, "square", golden::square, &mut GOLDEN.square);
     failures += hashes(&mut out, "tet", golden::tet, &mut GOLDEN.tet);
     failures += hashes(&mut out, "contact", golden::contact, &mut GOLDEN.contact);
+    say!(
+        out,
+        "golden scenarios: peak stack {} B from the reset stack pointer",
+        painted.used_from_reset()
+    );
 
     match haptic::lobe_coarse::MESH.mesh() {
         Ok(mesh) => {
             for (k, method) in haptic::METHODS.iter().enumerate() {
                 // SysTick is stopped: nothing runs below this frame but the loop it counts.
                 let painted = stack::paint();
-                match ticker::run(&mut cp.SYST, clock.sysclk, mesh, k) {
+                match ticker::run(&mut cp.SYST, &mut cp.SCB, clock.sysclk, mesh, k) {
                     Ok((r, h)) => {
                         say!(out, "hash haptic {} {:016x}", method, h);
                         say!(
                             out,
-                            "haptic {}: {} nodes {} springs, {} ticks at 1 kHz, {} late, {} errors, worst tick {} cycles, worst step {} cycles, peak force {} uN, peak stack {} B",
+                            "haptic {}: {} nodes {} springs, {} ticks at 1 kHz, {} periods missed, longest tick {}.{:03} periods, {} errors, worst tick {} cycles, worst step {} cycles, peak force {} uN, peak stack {} B",
                             method,
                             mesh.node_count(),
                             mesh.spring_count(),
                             r.ticks,
-                            r.late,
+                            r.missed,
+                            r.worst_permille / 1000,
+                            r.worst_permille % 1000,
                             r.errors,
                             r.worst_tick,
                             r.worst_step,
                             r.peak_force,
-                            painted.used()
+                            painted.used_from_reset()
                         );
-                        failures += r.late + r.errors + (r.ticks != haptic::TICKS) as u32;
+                        failures += r.missed + r.errors + (r.ticks != haptic::TICKS) as u32;
                     }
                     Err(_) => failures += 1,
                 }

@@ -1,7 +1,13 @@
-//! The 1 kHz haptic loop: SysTick's handler runs one tick of the haptic scenario (the probe's
-//! touch, then a mesh step) each millisecond for [`haptic::TICKS`] ticks, counts the ticks
-//! that ran late (SysTick wrapped again before the tick ended), and keeps the worst cycle
-//! counts of a tick and of its step (DWT).
+//! The 1 kHz haptic loop, in two exceptions of different priority:
+//! - SysTick, the highest priority, is the timebase: it counts the periods begun and pends
+//!   PendSV, a few instructions a millisecond;
+//! - PendSV, the lowest, runs one tick of the haptic scenario (the probe's touch, then a mesh
+//!   step) for [`haptic::TICKS`] ticks.
+//!
+//! SysTick preempts a tick that runs long, so its count of periods stays right however long a
+//! tick takes: a tick's periods missed are the periods that began while it ran (a tick made
+//! 7.1 ms long misses 7), and its length in periods is that count plus what SysTick's counter
+//! moved. The worst DWT cycle counts of a tick and of its step are kept too.
 //!
 //! Each tick runs between the markers `count_begin` and `count_end`, its step after
 //! `count_split` (`host-tests/tools/qemu-insn-count/markers.rs`), so that QEMU's
@@ -10,9 +16,10 @@
 use crate::cycles;
 use crate::haptic::{self, Haptic};
 use crate::markers::{count_begin, count_end, count_split};
-use core::sync::atomic::{AtomicU32, Ordering};
+use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use cortex_m::peripheral::scb::SystemHandler;
 use cortex_m::peripheral::syst::SystClkSource;
-use cortex_m::peripheral::SYST;
+use cortex_m::peripheral::{SCB, SYST};
 use cortex_m_rt::exception;
 use springmesh::mesh::Mesh;
 use springmesh::Error;
@@ -22,8 +29,10 @@ use springmesh::Error;
 pub struct Run {
     /// Ticks run.
     pub ticks: u32,
-    /// Ticks that ended after the next was due.
-    pub late: u32,
+    /// Periods that began while a tick was still running, summed over the ticks.
+    pub missed: u32,
+    /// The longest tick, in thousandths of a period (SysTick's count).
+    pub worst_permille: u32,
     /// Ticks whose touch or step returned an error.
     pub errors: u32,
     /// Worst cycles of a tick, from entering the handler's work to its end (DWT).
@@ -39,76 +48,109 @@ struct Ticker {
     haptic: Haptic,
     mesh: Option<Mesh<'static>>,
     run: Run,
+    /// SysTick's reload value plus one: core clock cycles a period.
+    period: u32,
 }
 
-/// Owned by the SysTick handler while the loop runs, by [`run`] otherwise.
+/// Owned by PendSV while the loop runs, by [`run`] otherwise.
 static mut TICKER: Ticker = Ticker {
     haptic: Haptic::new(),
     mesh: None,
     run: Run {
         ticks: 0,
-        late: 0,
+        missed: 0,
+        worst_permille: 0,
         errors: 0,
         worst_tick: 0,
         worst_step: 0,
         peak_force: 0,
     },
+    period: 0,
 };
-/// Ticks run so far: the handler's count, which `run` waits on.
+/// Ticks run so far: PendSV's count, which `run` waits on.
 static TICKS_RUN: AtomicU32 = AtomicU32::new(haptic::TICKS);
+/// Periods begun since SysTick started: SysTick's count.
+static PERIODS: AtomicU32 = AtomicU32::new(0);
+/// Whether SysTick should pend a tick.
+static RUNNING: AtomicBool = AtomicBool::new(false);
 
 /// Runs the haptic loop on `mesh` with integrator `method` (an index into
-/// [`haptic::METHODS`]): sets it up, starts SysTick at 1 kHz of a `sysclk` Hz core clock,
-/// sleeps until the ticks are done, stops SysTick, and returns what ran and the final state's
-/// hash.
+/// [`haptic::METHODS`]): sets it up, gives PendSV the lowest priority, starts SysTick at
+/// 1 kHz of a `sysclk` Hz core clock, sleeps until the ticks are done, stops SysTick, and
+/// returns what ran and the final state's hash.
 pub fn run(
     syst: &mut SYST,
+    scb: &mut SCB,
     sysclk: u32,
     mesh: Mesh<'static>,
     method: usize,
 ) -> Result<(Run, u64), Error> {
+    let reload = sysclk / 1000 - 1;
     {
         // SAFETY: SysTick is stopped (it is started below and stopped before `run`
-        // returns): nothing else refers to TICKER.
+        // returns) and RUNNING is false, so PendSV is never pended: nothing else refers to
+        // TICKER.
         #[allow(unsafe_code)]
         let t = unsafe { &mut *core::ptr::addr_of_mut!(TICKER) };
         t.haptic.set_up(&mesh, method)?;
         t.mesh = Some(mesh);
         t.run = Run::default();
+        t.period = reload + 1;
     }
+    // SAFETY: priorities are set while neither exception can run; 0xff is the lowest, so
+    // SysTick (priority 0) preempts PendSV.
+    #[allow(unsafe_code)]
+    unsafe {
+        scb.set_priority(SystemHandler::PendSV, 0xff);
+        scb.set_priority(SystemHandler::SysTick, 0);
+    }
+    PERIODS.store(0, Ordering::Relaxed);
     TICKS_RUN.store(0, Ordering::Release);
+    RUNNING.store(true, Ordering::Release);
     syst.set_clock_source(SystClkSource::Core);
-    syst.set_reload(sysclk / 1000 - 1);
+    syst.set_reload(reload);
     syst.clear_current();
     syst.enable_interrupt();
     syst.enable_counter();
     while TICKS_RUN.load(Ordering::Acquire) < haptic::TICKS {
         cortex_m::asm::wfi();
     }
+    RUNNING.store(false, Ordering::Release);
     syst.disable_interrupt();
     syst.disable_counter();
-    // SAFETY: SysTick's interrupt is off again: the handler no longer runs.
+    // A pend left by the last SysTick finds TICKS_RUN at TICKS and returns: wait it out.
+    SCB::clear_pendsv();
+    // SAFETY: SysTick's interrupt is off and no PendSV is pending: PendSV no longer runs.
     #[allow(unsafe_code)]
     let t = unsafe { &*core::ptr::addr_of!(TICKER) };
     Ok((t.run, crate::golden::hash(&t.haptic.state)))
 }
 
-/// One haptic tick a millisecond.
+/// The timebase: one period begun.
 #[exception]
 fn SysTick() {
+    PERIODS.fetch_add(1, Ordering::Relaxed);
+    if RUNNING.load(Ordering::Relaxed) {
+        SCB::set_pendsv();
+    }
+}
+
+/// One haptic tick.
+#[exception]
+fn PendSV() {
     let k = TICKS_RUN.load(Ordering::Relaxed);
     if k >= haptic::TICKS {
         return;
     }
-    // Reading the control register clears COUNTFLAG: set again below only by a later wrap.
-    let _ = wrapped();
-    // SAFETY: `run` starts SysTick only after it is done with TICKER and touches it again
-    // only after stopping it, and this handler does not preempt itself: the only reference.
+    // SAFETY: `run` lets SysTick pend PendSV only after it is done with TICKER and touches
+    // it again only after stopping it, and PendSV does not preempt itself: the only
+    // reference.
     #[allow(unsafe_code)]
     let t = unsafe { &mut *core::ptr::addr_of_mut!(TICKER) };
     let Some(mesh) = t.mesh else {
         return;
     };
+    let start = now();
     count_begin();
     let t0 = cycles::now();
     let touched = t.haptic.touch(&mesh, k);
@@ -117,7 +159,14 @@ fn SysTick() {
     let stepped = t.haptic.step(&mesh);
     let t2 = cycles::now();
     count_end();
+    let end = now();
     let r = &mut t.run;
+    let missed = end.0.wrapping_sub(start.0);
+    r.missed += missed;
+    // SysTick counts down: the counter moved start - end, plus a period for each wrap.
+    let length = (missed as u64 * t.period as u64 + start.1 as u64).saturating_sub(end.1 as u64);
+    let permille = (length * 1000 / t.period.max(1) as u64).min(u32::MAX as u64) as u32;
+    r.worst_permille = r.worst_permille.max(permille);
     r.worst_tick = r.worst_tick.max(t2.wrapping_sub(t0));
     r.worst_step = r.worst_step.max(t2.wrapping_sub(t1));
     match touched {
@@ -126,17 +175,22 @@ fn SysTick() {
         Err(_) => r.errors += 1,
     }
     r.errors += stepped.is_err() as u32;
-    r.late += wrapped() as u32;
     r.ticks = k + 1;
     TICKS_RUN.store(k + 1, Ordering::Release);
 }
 
-/// SysTick's COUNTFLAG: whether it wrapped since the last read (the read clears it).
-fn wrapped() -> bool {
-    // SAFETY: a read of SysTick's control and status register (SYST_CSR); nothing else in
-    // the firmware reads it while SysTick runs.
-    #[allow(unsafe_code)]
-    unsafe {
-        (*SYST::PTR).csr.read() & (1 << 16) != 0
+/// The periods begun and SysTick's counter, read as one: again if SysTick ran between the
+/// reads (it cannot run twice within them).
+fn now() -> (u32, u32) {
+    let read = || {
+        let p = PERIODS.load(Ordering::Relaxed);
+        let v = SYST::get_current();
+        (p, v, PERIODS.load(Ordering::Relaxed))
+    };
+    let (p, v, q) = read();
+    if p == q {
+        return (p, v);
     }
+    let (p, v, _) = read();
+    (p, v)
 }
