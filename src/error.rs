@@ -66,6 +66,8 @@ pub enum Capacity {
     Loads,
     /// Storage the caller lends for working data (an index of a mesh's tetrahedra).
     Storage,
+    /// The triangle capacity `B` of a [`BoundaryBuffer`](crate::contact::BoundaryBuffer).
+    Triangles,
 }
 
 /// Every way a springmesh call can fail. More may come: match with a wildcard.
@@ -95,6 +97,13 @@ pub enum Error {
     InvertedTetrahedron,
     /// A mesh node that no tetrahedron uses: it would have no mass.
     UnusedNode,
+    /// A boundary triangle with a repeated corner, or of no area at rest.
+    DegenerateTriangle,
+    /// A solid's boundary with an edge that no other triangle holds: not closed.
+    OpenBoundary,
+    /// Boundary triangles whose neighbours do not hold their shared edge the other way round,
+    /// or a closed boundary that encloses a negative volume: wound inward, or inconsistently.
+    MisorientedBoundary,
     /// The same spring or tetrahedron given twice.
     Duplicate,
     /// The state was sized for a mesh of another node count: reset it from this mesh
@@ -133,6 +142,9 @@ impl fmt::Display for Error {
             Error::DegenerateTetrahedron => f.write_str("degenerate tetrahedron"),
             Error::InvertedTetrahedron => f.write_str("inverted tetrahedron"),
             Error::UnusedNode => f.write_str("node used by no tetrahedron"),
+            Error::DegenerateTriangle => f.write_str("degenerate boundary triangle"),
+            Error::OpenBoundary => f.write_str("a solid's boundary is not closed"),
+            Error::MisorientedBoundary => f.write_str("boundary triangles not wound outward"),
             Error::Duplicate => f.write_str("duplicate element"),
             Error::StateMismatch => f.write_str("state sized for another mesh"),
             Error::Unconfigured => f.write_str("probe not configured"),

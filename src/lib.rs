@@ -113,6 +113,7 @@
 #![deny(unsafe_code)]
 #![forbid(unsafe_op_in_unsafe_fn)]
 
+pub mod contact;
 pub mod error;
 pub mod fixed;
 pub mod integrate;

@@ -55,7 +55,9 @@
 //! Work per tick: contact scans every node once (a fixed loop over the model's nodes); grasp
 //! visits only its `G` slots. No loop depends on the state beyond these caps.
 
-use crate::error::{finite_vec, non_negative, positive, Error, Param};
+use crate::contact::boundary::Boundary;
+use crate::contact::proxy::{self, Contact, ProxySettings};
+use crate::error::{finite_vec, non_negative, positive, Capacity, Error, Param};
 use crate::load::Load;
 use crate::math::Vec3;
 use crate::mesh::Mesh;
@@ -156,7 +158,8 @@ pub struct Probe<const G: usize> {
     /// Settings accepted by [`Probe::configure`].
     configured: bool,
     mode: Mode,
-    /// Coupled nodes: index, grasp offset (m) from the tool, force (N) applied to it.
+    /// Coupled nodes: index, grasp offset (m) from the tool (in surface contact, the node's
+    /// share of the reaction in `x`), force (N) applied to it.
     coupled: Vec<(u16, Vec3, Vec3), G>,
     /// Device force (N) of the last tick.
     last: Vec3,
@@ -166,6 +169,11 @@ pub struct Probe<const G: usize> {
     saturated: bool,
     /// The coupled nodes are past contacts carrying the device force down to zero.
     carrying: bool,
+    /// How surface contact renders ([`Probe::set_proxy`]).
+    proxy_settings: ProxySettings,
+    /// The surface contact of the last [`surface_tick`](Probe::surface_tick): its triangle's
+    /// corners are the coupled nodes, in order.
+    contact: Option<Contact>,
 }
 
 impl<const G: usize> Default for Probe<G> {
@@ -195,6 +203,8 @@ impl<const G: usize> Probe<G> {
             last_tool: None,
             saturated: false,
             carrying: false,
+            proxy_settings: ProxySettings::DEFAULT,
+            contact: None,
         }
     }
 
@@ -236,10 +246,31 @@ impl<const G: usize> Probe<G> {
         if settings.stiffness > k_max {
             return Err(Error::OutOfRange(Param::Stiffness));
         }
+        let proxy_settings = self.proxy_settings;
         *self = Self::new();
         self.settings = settings;
+        self.proxy_settings = proxy_settings;
         self.configured = true;
         Ok(())
+    }
+
+    /// Sets how surface contact renders: shading, and Coulomb friction (each coefficient
+    /// finite and not negative, the dynamic one at most the static one; refused otherwise
+    /// with `NonFinite`, `Negative` or `OutOfRange(Damping)`, the probe unchanged).
+    pub fn set_proxy(&mut self, settings: ProxySettings) -> Result<(), Error> {
+        non_negative(settings.static_friction, Param::Damping)?;
+        non_negative(settings.dynamic_friction, Param::Damping)?;
+        if settings.dynamic_friction > settings.static_friction {
+            return Err(Error::OutOfRange(Param::Damping));
+        }
+        self.proxy_settings = settings;
+        Ok(())
+    }
+
+    /// The surface contact of the last [`surface_tick`](Self::surface_tick), if the tool
+    /// touches the surface.
+    pub fn contact(&self) -> Option<Contact> {
+        self.contact
     }
 
     /// The settings (all zero before [`configure`](Self::configure)).
@@ -295,7 +326,84 @@ impl<const G: usize> Probe<G> {
     /// Lets go of the grasped nodes and returns to contact mode.
     pub fn release(&mut self) {
         self.coupled.clear();
+        self.contact = None;
         self.mode = Mode::Contact;
+    }
+
+    /// One haptic tick against the surface (proxy contact, [`contact`](crate::contact)), before
+    /// a mesh step: the device gets the coupling `k d + c v` along the surface normal, for a
+    /// depth `d` (m) by which the tool's sphere reaches past the deformed surface and the
+    /// speed `v` (m/s) at which it closes on it, limited as [`tick`](Self::tick)'s is; the
+    /// mesh gets its opposite on the contact triangle's corners by barycentric weights, so
+    /// the two sum to zero. The contact point stays on the surface while the tool is inside,
+    /// wherever the nodes are. Out of contact the boundary is scanned (`O(B)`); in contact a
+    /// walk of at most [`MAX_WALK`](crate::contact::proxy::MAX_WALK) steps follows the tool.
+    /// A tool that starts inside the tissue does not touch it. In grasp mode, as `tick`.
+    /// Errors as `tick`'s, and `CapacityExceeded(Loads)` for a probe of fewer than 3 slots.
+    ///
+    /// ```
+    /// use springmesh::contact::{BoundaryBuffer, ProxySettings};
+    /// use springmesh::mesh::{MeshBuffer, Split, TetBox, TetSource};
+    /// use springmesh::{Material, Probe, ProbeSettings, State, Tool, Vec3};
+    /// const CUBE: TetBox = TetBox::new([2, 2, 2], 0.01, Split::Six);
+    /// let mut b: MeshBuffer<27, 200, 48> = MeshBuffer::new();
+    /// CUBE.build(&Material::LIVER, &mut b)?;
+    /// let mut surface: BoundaryBuffer<48> = BoundaryBuffer::new();
+    /// CUBE.boundary(&mut surface)?;
+    /// let mesh = b.mesh();
+    /// let boundary = surface.boundary(&mesh)?;
+    /// let mut state: State<27> = State::new();
+    /// state.reset(&mesh)?;
+    /// let mut probe: Probe<4> = Probe::new();
+    /// probe.configure(ProbeSettings::new(5.0, 0.0, 1.0, 1.0, 1.0e-3), &mesh, &mut state)?;
+    /// // The cube's own faces, unshaded (its edges' vertex normals lean out).
+    /// probe.set_proxy(ProxySettings { shading: false, ..ProxySettings::DEFAULT })?;
+    /// // A 2 mm tool above the top face, between its nodes, then 1 mm into it.
+    /// let above = Tool::new(Vec3::new(0.005, 0.007, 0.0225), 0.002);
+    /// assert_eq!(probe.surface_tick(&mesh, &boundary, &state, above)?, Vec3::ZERO);
+    /// let pressed = Tool::new(Vec3::new(0.005, 0.007, 0.021), 0.002);
+    /// let f = probe.surface_tick(&mesh, &boundary, &state, pressed)?;
+    /// assert!((f.z - 5.0 * 0.001).abs() < 1e-6 && f.x.abs() < 1e-6); // pushed back out
+    /// # Ok::<(), springmesh::Error>(())
+    /// ```
+    pub fn surface_tick<const N: usize>(
+        &mut self,
+        mesh: &Mesh<'_>,
+        boundary: &Boundary<'_>,
+        state: &State<N>,
+        tool: Tool,
+    ) -> Result<Vec3, Error> {
+        if self.mode == Mode::Grasp {
+            return self.tick(mesh, state, tool);
+        }
+        let checked = if !self.configured {
+            Err(Error::Unconfigured)
+        } else if G < 3 {
+            Err(Error::CapacityExceeded(Capacity::Loads))
+        } else {
+            check_tool(tool)
+        };
+        if let Err(e) = checked {
+            self.safe_state();
+            return Err(e);
+        }
+        let v_tool = self.tool_velocity(tool.position);
+        let x = state.positions();
+        let (p, r, shading) = (tool.position, tool.radius, &self.proxy_settings);
+        self.contact = match self.contact {
+            Some(c) => proxy::track(boundary, x, c.triangle, p, r, shading),
+            None => proxy::find(boundary, x, p, r, shading),
+        };
+        self.saturated = false;
+        match self.contact {
+            Some(c) => {
+                self.carrying = false;
+                proxy::patch(boundary, x, &c, &mut self.coupled);
+            }
+            None if self.last != Vec3::ZERO => self.carrying = true,
+            None => self.coupled.clear(),
+        }
+        self.finish(state, tool, v_tool)
     }
 
     /// One haptic tick before a mesh step: couples the tool to the mesh and returns the
@@ -342,8 +450,19 @@ impl<const G: usize> Probe<G> {
         }
         let v_tool = self.tool_velocity(tool.position);
         if search {
+            self.contact = None;
             self.find_contacts(mesh, state, tool);
         }
+        self.finish(state, tool, v_tool)
+    }
+
+    /// The coupling forces, the limits and the checks every tick ends with.
+    fn finish<const N: usize>(
+        &mut self,
+        state: &State<N>,
+        tool: Tool,
+        v_tool: Vec3,
+    ) -> Result<Vec3, Error> {
         let device = self.couple(state, tool, v_tool);
         // Checked where the force leaves the probe: extreme but finite inputs (a radius of
         // 1e37, a tool 3e38 m away) can overflow the coupling; then nothing is handed on.
@@ -375,6 +494,7 @@ impl<const G: usize> Probe<G> {
         }
         self.last = Vec3::ZERO;
         self.last_tool = None;
+        self.contact = None;
     }
 
     /// Every free node inside the tool, up to `G`: one pass over all nodes. When none is and
@@ -403,6 +523,7 @@ impl<const G: usize> Probe<G> {
     /// Coupling forces on the coupled nodes, the limits, and the device force.
     fn couple<const N: usize>(&mut self, state: &State<N>, tool: Tool, v_tool: Vec3) -> Vec3 {
         let s = self.settings;
+        let surface = self.surface_force(state, tool, v_tool);
         let mut total = Vec3::ZERO;
         for c in self.coupled.iter_mut() {
             let i = c.0 as usize;
@@ -412,6 +533,7 @@ impl<const G: usize> Probe<G> {
             };
             let f = match self.mode {
                 Mode::Contact if self.carrying => Vec3::ZERO,
+                Mode::Contact if surface.is_some() => surface.map_or(Vec3::ZERO, |f| f * c.1.x),
                 Mode::Contact => {
                     let d = *x - tool.position;
                     let l = d.length();
@@ -489,6 +611,27 @@ const SPREAD: f32 = 4.0;
 /// `|x| + |y| + |z|`: a bound on a vector's length that needs no square root.
 fn l1(v: Vec3) -> f32 {
     v.x.abs() + v.y.abs() + v.z.abs()
+}
+
+impl<const G: usize> Probe<G> {
+    /// The surface contact's force on the mesh (N), to share by the coupled nodes' shares:
+    /// against the contact point as the corners now lie (a fast tick's tool moves, its nodes
+    /// do not), along the contact's normal, pushing only. `None` out of surface contact.
+    fn surface_force<const N: usize>(&self, state: &State<N>, tool: Tool, v_tool: Vec3) -> Option<Vec3> {
+        let c = self.contact?;
+        let (mut point, mut v) = (Vec3::ZERO, Vec3::ZERO);
+        for (&i, w) in c.corners.iter().zip(c.weights) {
+            point += *state.positions().get(i as usize)? * w;
+            v += *state.velocities().get(i as usize)? * w;
+        }
+        let n = c.normal;
+        // The sphere's reach past the surface along the normal, as `track` measured it when
+        // the tool is straight over the point.
+        let depth = tool.radius - (tool.position - point).dot(n);
+        let f = (self.settings.stiffness * depth + self.settings.damping * (v - v_tool).dot(n))
+            .max(0.0);
+        Some(-n * f)
+    }
 }
 
 /// The probe's coupling forces, for the step to add.

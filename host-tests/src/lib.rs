@@ -18,6 +18,7 @@ pub mod report;
 pub mod scenario;
 pub mod stiffness;
 pub mod stretch;
+pub mod surface;
 pub mod svg;
 pub mod table;
 

@@ -60,6 +60,19 @@ pub trait TetSource {
         build(self, material, model)
     }
 
+    /// This mesh's boundary into `out`, which must be empty: every face that belongs to one
+    /// tetrahedron, wound outward, with its neighbours (see
+    /// [`BoundaryBuffer::from_tetrahedra`](crate::contact::BoundaryBuffer::from_tetrahedra)).
+    fn boundary<const B: usize>(
+        &self,
+        out: &mut crate::contact::BoundaryBuffer<B>,
+    ) -> Result<(), Error>
+    where
+        Self: Sized,
+    {
+        out.from_tetrahedra(self)
+    }
+
     /// What a build of this mesh would refuse, whatever the buffer's capacities, with nothing
     /// written: the material's own ranges ([`Material::validate`]), the mesh's checks, and a
     /// Poisson's ratio this mesh cannot have (`OutOfRange(PoissonsRatio)` when it is below

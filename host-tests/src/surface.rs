@@ -1,0 +1,224 @@
+//! The coarse lobe as the proxy tests and the force-depth figure press it: its boundary, the
+//! lobe settled under gravity, the haptic loop's probe settings, a press at a point of its
+//! top and the linear f64 reference for that press.
+
+use crate::haptic::{lobe_coarse, DT};
+use springmesh::contact::{Boundary, BoundaryBuffer};
+use springmesh::mesh::{Mesh, TetMesh, TetSource};
+use springmesh::{
+    stability, Integrator, Loads, PositionVerlet, Probe, ProbeSettings, State, Tool, Vec3,
+};
+
+/// Nodes of the coarse lobe.
+pub const N: usize = lobe_coarse::NODES;
+/// Room for its boundary.
+pub const B: usize = 512;
+/// The tool's radius (m), as the haptic loop's.
+pub const RADIUS: f32 = crate::haptic::TOOL_RADIUS;
+
+/// The boundary of a baked mesh's tetrahedra.
+pub fn boundary_of(mesh: &Mesh<'_>) -> Box<BoundaryBuffer<B>> {
+    let nodes: Vec<[f32; 3]> = mesh
+        .rest_positions()
+        .iter()
+        .map(|p| [p.x, p.y, p.z])
+        .collect();
+    let tets: Vec<[u16; 4]> = mesh.tetrahedra().iter().map(|t| t.nodes()).collect();
+    let mut out: Box<BoundaryBuffer<B>> = Box::default();
+    TetMesh {
+        nodes: &nodes,
+        tetrahedra: &tets,
+    }
+    .boundary(&mut *out)
+    .expect("the lobe's boundary");
+    out
+}
+
+/// The lobe, its boundary and the state settled under gravity.
+pub struct Lobe {
+    /// The baked mesh.
+    pub mesh: Mesh<'static>,
+    /// Its boundary triangles.
+    pub surface: Box<BoundaryBuffer<B>>,
+    /// Gravity.
+    pub loads: Loads<0>,
+    /// At rest under gravity.
+    pub settled: Box<State<N>>,
+    /// The haptic loop's probe settings: half the stiffest stable coupling at 1 ms.
+    pub settings: ProbeSettings,
+}
+
+impl Lobe {
+    /// Builds it: 3 s of position Verlet at 1 ms under gravity from rest.
+    pub fn new() -> Lobe {
+        let mesh = lobe_coarse::MESH.mesh().expect("baked lobe");
+        let surface = boundary_of(&mesh);
+        let mut loads: Loads<0> = Loads::new();
+        loads.set_gravity(Vec3::new(0.0, 0.0, -9.81)).unwrap();
+        let mut settled: Box<State<N>> = Box::default();
+        settled.reset(&mesh).unwrap();
+        let k = stability::max_coupling_stiffness(&mesh, &mut settled, DT, 0.01);
+        for _ in 0..3000 {
+            PositionVerlet.step(&mesh, &loads, &mut settled, DT).unwrap();
+        }
+        let settings = ProbeSettings {
+            stiffness: 0.5 * k,
+            damping: 0.01,
+            max_force: 5.0,
+            max_slew: 0.5,
+            dt: DT,
+            device_dt: DT,
+        };
+        Lobe {
+            mesh,
+            surface,
+            loads,
+            settled,
+            settings,
+        }
+    }
+
+    /// The boundary, lent.
+    pub fn boundary(&self) -> Boundary<'_> {
+        self.surface.boundary(&self.mesh).unwrap()
+    }
+
+    /// A probe configured with the haptic settings.
+    pub fn probe(&self) -> Box<Probe<16>> {
+        let mut p: Box<Probe<16>> = Box::default();
+        let mut scratch = self.settled.clone();
+        p.configure(self.settings, &self.mesh, &mut scratch)
+            .unwrap();
+        p
+    }
+
+    /// The height (m) of the topmost surface over `(x, y)` with the nodes at `x`, and the
+    /// triangle there; `None` off the lobe.
+    pub fn height(&self, positions: &[Vec3], at: (f64, f64)) -> Option<(f64, u16)> {
+        let mut best: Option<(f64, u16)> = None;
+        for (t, tri) in self.surface_triangles().iter().enumerate() {
+            let [a, b, c] = tri.map(|i| positions[i as usize]);
+            let p = [a, b, c].map(|v| [v.x as f64, v.y as f64, v.z as f64]);
+            let d = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1])
+                - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1]);
+            if d <= 0.0 {
+                continue; // faces down or sideways
+            }
+            let u = ((at.0 - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (at.1 - p[0][1]))
+                / d;
+            let v = ((p[1][0] - p[0][0]) * (at.1 - p[0][1]) - (at.0 - p[0][0]) * (p[1][1] - p[0][1]))
+                / d;
+            if u < -1e-9 || v < -1e-9 || u + v > 1.0 + 1e-9 {
+                continue;
+            }
+            let z = p[0][2] + u * (p[1][2] - p[0][2]) + v * (p[2][2] - p[0][2]);
+            if best.is_none_or(|b| z > b.0) {
+                best = Some((z, t as u16));
+            }
+        }
+        best
+    }
+
+    fn surface_triangles(&self) -> Vec<[u16; 3]> {
+        self.boundary().triangles().to_vec()
+    }
+}
+
+impl Default for Lobe {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// One tick of a press: the tool's bottom (m, the sphere's lowest point) and the device force
+/// (N) it got.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    /// Height of the tool's lowest point (m).
+    pub bottom: f64,
+    /// The device force (N).
+    pub force: Vec3,
+}
+
+/// A straight-down press at `(x, y)` from `start` (m, the tool's bottom) to `end` at `speed`
+/// (m/s), surface contact, from the settled lobe; one sample a tick.
+pub fn press(lobe: &Lobe, at: (f64, f64), start: f64, end: f64, speed: f64) -> Vec<Sample> {
+    let mut state = lobe.settled.clone();
+    let mut probe = lobe.probe();
+    let boundary = lobe.boundary();
+    let ticks = ((start - end) / (speed * DT as f64)).ceil() as usize;
+    let mut out = Vec::with_capacity(ticks + 1);
+    for k in 0..=ticks {
+        let bottom = start - (k as f64) * speed * DT as f64;
+        let tool = Tool::new(
+            Vec3::new(at.0 as f32, at.1 as f32, (bottom + RADIUS as f64) as f32),
+            RADIUS,
+        );
+        let force = probe
+            .surface_tick(&lobe.mesh, &boundary, &state, tool)
+            .expect("tick");
+        PositionVerlet
+            .step(&lobe.mesh, &(&lobe.loads, &*probe), &mut state, DT)
+            .expect("step");
+        out.push(Sample { bottom, force });
+    }
+    out
+}
+
+/// The distance (m) from `p` to the nearest point of the surface with the nodes at
+/// `positions`, over every boundary triangle, in f64.
+pub fn distance(lobe: &Lobe, positions: &[Vec3], p: [f64; 3]) -> f64 {
+    lobe.boundary()
+        .triangles()
+        .iter()
+        .map(|tri| {
+            let c = tri.map(|i| {
+                let v = positions[i as usize];
+                [v.x as f64, v.y as f64, v.z as f64]
+            });
+            let q = closest64(p, c);
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The closest point of triangle `c` to `p` (Ericson 5.1.5), in f64.
+fn closest64(p: [f64; 3], [a, b, c]: [[f64; 3]; 3]) -> [f64; 3] {
+    let sub = |u: [f64; 3], v: [f64; 3]| [u[0] - v[0], u[1] - v[1], u[2] - v[2]];
+    let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    let along = |o: [f64; 3], d: [f64; 3], t: f64| [o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]];
+    let (ab, ac, ap) = (sub(b, a), sub(c, a), sub(p, a));
+    let (d1, d2) = (dot(ab, ap), dot(ac, ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = sub(p, b);
+    let (d3, d4) = (dot(ab, bp), dot(ac, bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return along(a, ab, d1 / (d1 - d3));
+    }
+    let cp = sub(p, c);
+    let (d5, d6) = (dot(ab, cp), dot(ac, cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return along(a, ac, d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        return along(b, sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let (v, w) = (vb * denom, vc * denom);
+    [
+        a[0] + ab[0] * v + ac[0] * w,
+        a[1] + ab[1] * v + ac[1] * w,
+        a[2] + ab[2] * v + ac[2] * w,
+    ]
+}

@@ -1,0 +1,21 @@
+//! Contact against the organ's surface, not its nodes: the [`Boundary`] triangles a mesh
+//! is wrapped in, and the [`proxy`] (god-object) that stays on them while the tool is inside.
+//!
+//! The layers, in the order a tick runs them:
+//! - [`boundary`]: the surface as triangles of the mesh's nodes, oriented outward, each with
+//!   its three neighbours across its edges, checked once when lent (closed for a solid, and
+//!   consistently oriented); read-only, from flash for a baked mesh, or built into a
+//!   [`BoundaryBuffer`] from a box or from any tetrahedral source;
+//! - [`proxy`]: the contact point on the deformed surface. Out of contact, a scan of the
+//!   boundary finds where the tool touches it; in contact, a walk over neighbouring
+//!   triangles keeps the surface point nearest the tool, a fixed number of steps at most, and
+//!   the normal there is shaded from the vertex normals;
+//! - [`Probe::surface_tick`](crate::Probe::surface_tick) turns that contact into the device
+//!   force, limited as every probe force is, and hands its opposite to the contact
+//!   triangle's three vertices by barycentric weights.
+
+pub mod boundary;
+pub mod proxy;
+
+pub use boundary::{Boundary, BoundaryBuffer, NO_NEIGHBOUR};
+pub use proxy::{Contact, ProxySettings};

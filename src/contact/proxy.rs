@@ -1,0 +1,392 @@
+//! The proxy (god-object: Zilles & Salisbury 1995; Ruspini, Kolarov & Khatib 1997; CHAI3D's
+//! finger-proxy): the point of the deformed surface the tool presses on, kept on the surface
+//! while the tool is inside it.
+//!
+//! Out of contact, a scan of every boundary triangle finds one the tool's sphere touches from
+//! outside (a bounding test first, then the closest point): `O(B)`. In contact, a walk from
+//! the last contact triangle finds the surface point nearest the tool centre, across edges and
+//! around vertices, at most [`MAX_WALK`] steps of at most [`MAX_VALENCE`] triangles each: the
+//! proxy slides over the surface and never jumps through the tissue, and the work is bounded
+//! whatever the mesh. The contact ends when the sphere no longer reaches the surface.
+//!
+//! Force shading (Morgenbesser & Srinivasan 1996): the force's direction is the normal
+//! interpolated from the contact triangle's vertex normals (each the area-weighted sum of the
+//! face normals around it), so a faceted surface feels smooth across its edges.
+
+use crate::contact::boundary::{Boundary, NO_NEIGHBOUR};
+use crate::math::Vec3;
+
+/// Walk steps a tick, at most: each crosses an edge or goes round a vertex. A tool sliding at
+/// 0.1 m/s moves 0.1 mm a 1 ms tick, where boundary edges are millimetres long.
+pub const MAX_WALK: usize = 8;
+/// Triangles visited around a vertex, at most: for its normal and for the walk.
+pub const MAX_VALENCE: usize = 16;
+
+/// The reaction's reach around the contact point, in longest edges of the contact triangle.
+///
+/// A reaction on the contact triangle's corners alone is a point load, and a coarse mesh is
+/// several times softer under a point load at a node than between nodes (4.6 times on the
+/// coarse lobe's top), which a user feels as soft spots. Shared over the nodes within 1.5
+/// edges of the contact point instead, by a smooth weight `(1 - d^2 / rho^2)^2`, the load is
+/// a patch wider than the elements, and the surface is as stiff at a node as between them.
+pub const PATCH: f32 = 1.5;
+
+/// How the proxy renders the surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ProxySettings {
+    /// The force along the normal interpolated from the vertex normals (force shading), not
+    /// the contact triangle's own: on by default.
+    pub shading: bool,
+    /// Coulomb friction coefficient (1) that holds the contact point on the tissue until the
+    /// tangential force passes it times the normal force: 0, off, by default.
+    pub static_friction: f32,
+    /// Coulomb friction coefficient (1) while sliding, at most `static_friction`.
+    pub dynamic_friction: f32,
+}
+
+impl ProxySettings {
+    /// Shading on, no friction.
+    pub const DEFAULT: ProxySettings = ProxySettings {
+        shading: true,
+        static_friction: 0.0,
+        dynamic_friction: 0.0,
+    };
+}
+
+impl Default for ProxySettings {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Where the tool touches the surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Contact {
+    /// The contact triangle.
+    pub triangle: u16,
+    /// Its corners' nodes.
+    pub corners: [u16; 3],
+    /// Barycentric weights (1) of the contact point in it.
+    pub weights: [f32; 3],
+    /// The contact point on the deformed surface (m).
+    pub point: Vec3,
+    /// The unit outward normal the force follows (shaded or the triangle's own).
+    pub normal: Vec3,
+    /// How far the tool's sphere reaches past the surface (m), > 0 in contact.
+    pub depth: f32,
+}
+
+/// Which part of a triangle its closest point lies on.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Region {
+    Face,
+    /// Edge `e`, from corner `e` to corner `e + 1`.
+    Edge(usize),
+    /// Corner `k`.
+    Vertex(usize),
+}
+
+/// The closest point of triangle `abc` to `p`, as barycentric weights, and where it lies
+/// (Ericson, Real-Time Collision Detection, 5.1.5). Degenerate triangles give a corner.
+fn closest(p: Vec3, [a, b, c]: [Vec3; 3]) -> ([f32; 3], Region) {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ([1.0, 0.0, 0.0], Region::Vertex(0));
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return ([0.0, 1.0, 0.0], Region::Vertex(1));
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return ([1.0 - v, v, 0.0], Region::Edge(0));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return ([0.0, 0.0, 1.0], Region::Vertex(2));
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return ([1.0 - w, 0.0, w], Region::Edge(2));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return ([0.0, 1.0 - w, w], Region::Edge(1));
+    }
+    let denom = va + vb + vc;
+    if denom.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
+        return ([1.0, 0.0, 0.0], Region::Vertex(0));
+    }
+    let (v, w) = (vb / denom, vc / denom);
+    ([1.0 - v - w, v, w], Region::Face)
+}
+
+fn at([a, b, c]: [Vec3; 3], w: [f32; 3]) -> Vec3 {
+    a * w[0] + b * w[1] + c * w[2]
+}
+
+/// The triangle's area vector: outward, twice its area long.
+fn area([a, b, c]: [Vec3; 3]) -> Vec3 {
+    (b - a).cross(c - a)
+}
+
+fn unit(v: Vec3) -> Vec3 {
+    let l = v.length();
+    if l > 0.0 && l.is_finite() {
+        v * (1.0 / l)
+    } else {
+        Vec3::ZERO
+    }
+}
+
+/// The corner of `tri` that is node `v`.
+fn corner(tri: [u16; 3], v: u16) -> Option<usize> {
+    tri.iter().position(|&i| i == v)
+}
+
+/// Calls `visit` for the triangles around node `v` (a corner of `t`), `t` first: forward
+/// through the edges leaving `v`, then, if a rim stopped that, backward from `t`. At most
+/// [`MAX_VALENCE`] triangles.
+fn around(boundary: &Boundary<'_>, t: u16, v: u16, mut visit: impl FnMut(u16)) {
+    let (tris, across) = (boundary.triangles(), boundary.neighbours());
+    visit(t);
+    let mut seen = 1;
+    let mut cur = t;
+    let mut open = false;
+    while seen < MAX_VALENCE {
+        let Some(k) = tris.get(cur as usize).and_then(|&tri| corner(tri, v)) else {
+            return;
+        };
+        let next = across[cur as usize][k];
+        if next == t {
+            return;
+        }
+        if next == NO_NEIGHBOUR {
+            open = true;
+            break;
+        }
+        visit(next);
+        seen += 1;
+        cur = next;
+    }
+    if !open {
+        return;
+    }
+    cur = t;
+    while seen < MAX_VALENCE {
+        let Some(k) = tris.get(cur as usize).and_then(|&tri| corner(tri, v)) else {
+            return;
+        };
+        let prev = across[cur as usize][(k + 2) % 3];
+        if prev == NO_NEIGHBOUR || prev == t {
+            return;
+        }
+        visit(prev);
+        seen += 1;
+        cur = prev;
+    }
+}
+
+/// The unit normal at node `v` (a corner of `t`): the area-weighted sum of the face normals
+/// around it.
+fn vertex_normal(boundary: &Boundary<'_>, x: &[Vec3], t: u16, v: u16) -> Vec3 {
+    let mut sum = Vec3::ZERO;
+    around(boundary, t, v, |u| {
+        if let Some(c) = boundary.corners(u, x) {
+            sum += area(c);
+        }
+    });
+    unit(sum)
+}
+
+/// The contact at the closest point `w` of triangle `t` to the tool (centre `p`, radius `r`,
+/// m), or `None` when the sphere does not reach the surface there. `inside`: the tool centre
+/// is known to be under the surface (it was in contact), so a centre behind the face counts.
+fn contact(
+    boundary: &Boundary<'_>,
+    x: &[Vec3],
+    t: u16,
+    w: [f32; 3],
+    p: Vec3,
+    r: f32,
+    settings: &ProxySettings,
+) -> Option<Contact> {
+    let corners = boundary.corners(t, x)?;
+    let point = at(corners, w);
+    let face = unit(area(corners));
+    let d = p - point;
+    let gap = d.length();
+    // Outside the surface the sphere reaches it when it is nearer than r; behind the face,
+    // it reaches past it by r plus the distance.
+    let depth = if d.dot(face) >= 0.0 { r - gap } else { r + gap };
+    if depth.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
+        return None;
+    }
+    let normal = if settings.shading {
+        let tri = boundary.triangles()[t as usize];
+        let shaded = (0..3).fold(Vec3::ZERO, |s, k| {
+            s + vertex_normal(boundary, x, t, tri[k]) * w[k]
+        });
+        let n = unit(shaded);
+        if n == Vec3::ZERO {
+            face
+        } else {
+            n
+        }
+    } else {
+        face
+    };
+    Some(Contact {
+        triangle: t,
+        corners: boundary.triangles()[t as usize],
+        weights: w,
+        point,
+        normal,
+        depth,
+    })
+}
+
+/// First contact: every triangle the sphere (centre `p`, radius `r`, m) may reach, after a
+/// bounding test (the centroid within `sqrt(2 (R^2 + r^2))` of `p`, `R` the farthest corner
+/// from the centroid: no square root), tested at its closest point; the deepest touch wins,
+/// the tool centre outside the face. `O(B)`.
+pub(crate) fn find(
+    boundary: &Boundary<'_>,
+    x: &[Vec3],
+    p: Vec3,
+    r: f32,
+    settings: &ProxySettings,
+) -> Option<Contact> {
+    let mut best: Option<Contact> = None;
+    for t in 0..boundary.len() as u16 {
+        let Some(c) = boundary.corners(t, x) else {
+            continue;
+        };
+        let centroid = (c[0] + c[1] + c[2]) * (1.0 / 3.0);
+        let reach = (c[0] - centroid)
+            .length_squared()
+            .max((c[1] - centroid).length_squared())
+            .max((c[2] - centroid).length_squared());
+        if (p - centroid).length_squared() > 2.0 * (reach + r * r) {
+            continue;
+        }
+        let (w, _) = closest(p, c);
+        let outside = (p - at(c, w)).dot(area(c)) >= 0.0;
+        if !outside {
+            continue;
+        }
+        if let Some(hit) = contact(boundary, x, t, w, p, r, settings) {
+            if best.is_none_or(|b| hit.depth > b.depth) {
+                best = Some(hit);
+            }
+        }
+    }
+    best
+}
+
+/// Contact kept: from triangle `from`, the walk to the surface point nearest the tool centre
+/// `p`; `None` when the sphere (radius `r`) no longer reaches it.
+pub(crate) fn track(
+    boundary: &Boundary<'_>,
+    x: &[Vec3],
+    from: u16,
+    p: Vec3,
+    r: f32,
+    settings: &ProxySettings,
+) -> Option<Contact> {
+    let nearest = |t: u16| -> Option<([f32; 3], Region, f32)> {
+        let c = boundary.corners(t, x)?;
+        let (w, region) = closest(p, c);
+        Some((w, region, (p - at(c, w)).length_squared()))
+    };
+    let mut t = from;
+    let (mut w, mut region, mut d2) = nearest(t)?;
+    for _ in 0..MAX_WALK {
+        let tri = boundary.triangles()[t as usize];
+        let mut better: Option<(u16, [f32; 3], Region, f32)> = None;
+        let mut consider = |u: u16| {
+            if u == t || u == NO_NEIGHBOUR {
+                return;
+            }
+            if let Some((wu, ru, du)) = nearest(u) {
+                if du < d2 && better.is_none_or(|b| du < b.3) {
+                    better = Some((u, wu, ru, du));
+                }
+            }
+        };
+        match region {
+            Region::Face => break,
+            Region::Edge(e) => consider(boundary.neighbours()[t as usize][e]),
+            Region::Vertex(k) => around(boundary, t, tri[k], &mut consider),
+        }
+        match better {
+            Some((u, wu, ru, du)) => {
+                (t, w, region, d2) = (u, wu, ru, du);
+            }
+            None => break,
+        }
+    }
+    contact(boundary, x, t, w, p, r, settings)
+}
+
+/// The nodes that share the reaction to contact `c` and their shares, into `out` as
+/// `(node, (share, 0, 0), 0)` (the probe's coupling slots): the corners of the triangles
+/// around the contact triangle's corners within [`PATCH`] of its longest edge from the
+/// contact point, weighted `(1 - d^2 / rho^2)^2` and normalised; up to `G` of them, the
+/// contact triangle's own corners first. At most `3 MAX_VALENCE` triangles visited.
+pub(crate) fn patch<const G: usize>(
+    boundary: &Boundary<'_>,
+    x: &[Vec3],
+    c: &Contact,
+    out: &mut heapless::Vec<(u16, Vec3, Vec3), G>,
+) {
+    out.clear();
+    let Some(corners) = boundary.corners(c.triangle, x) else {
+        return;
+    };
+    let longest = (corners[1] - corners[0])
+        .length_squared()
+        .max((corners[2] - corners[1]).length_squared())
+        .max((corners[0] - corners[2]).length_squared());
+    let rho2 = PATCH * PATCH * longest;
+    let mut add = |i: u16| {
+        if out.iter().any(|o| o.0 == i) {
+            return;
+        }
+        let Some(p) = x.get(i as usize) else {
+            return;
+        };
+        let d2 = (*p - c.point).length_squared();
+        if d2 < rho2 {
+            let w = 1.0 - d2 / rho2;
+            let _ = out.push((i, Vec3::new(w * w, 0.0, 0.0), Vec3::ZERO));
+        }
+    };
+    for &v in &c.corners {
+        add(v);
+    }
+    let tris = boundary.triangles();
+    for &v in &c.corners {
+        around(boundary, c.triangle, v, |u| {
+            if let Some(tri) = tris.get(u as usize) {
+                for &i in tri {
+                    add(i);
+                }
+            }
+        });
+    }
+    let total: f32 = out.iter().map(|o| o.1.x).sum();
+    if total > 0.0 {
+        for o in out.iter_mut() {
+            o.1.x /= total;
+        }
+    }
+}
