@@ -617,7 +617,12 @@ impl<const G: usize> Probe<G> {
     /// The surface contact's force on the mesh (N), to share by the coupled nodes' shares:
     /// against the contact point as the corners now lie (a fast tick's tool moves, its nodes
     /// do not), along the contact's normal, pushing only. `None` out of surface contact.
-    fn surface_force<const N: usize>(&self, state: &State<N>, tool: Tool, v_tool: Vec3) -> Option<Vec3> {
+    fn surface_force<const N: usize>(
+        &self,
+        state: &State<N>,
+        tool: Tool,
+        v_tool: Vec3,
+    ) -> Option<Vec3> {
         let c = self.contact?;
         let (mut point, mut v) = (Vec3::ZERO, Vec3::ZERO);
         for (&i, w) in c.corners.iter().zip(c.weights) {

@@ -155,12 +155,23 @@ pub fn slope(samples: &[(f64, f64)]) -> f64 {
 pub fn static_solve<const N: usize, const S: usize, const T: usize>(
     model: &Model<N, S, T>,
 ) -> Vec<[f64; 3]> {
-    let n = model.node_count();
     let free: Vec<bool> = model.inverse_masses().iter().map(|w| *w != 0.0).collect();
-    let stiffness = stiffness::Stiffness::new(model);
+    let f: Vec<[f64; 3]> = (0..model.node_count() as u16)
+        .map(|i| {
+            let f = model.external_force(i);
+            [f.x as f64, f.y as f64, f.z as f64]
+        })
+        .collect();
+    solve(&stiffness::Stiffness::new(model), &free, &f)
+}
+
+/// `u` (m) with `K u = f` (N) on the `free` nodes, the others held, by conjugate gradients in
+/// f64 to a relative residual of `1e-10` (panics if it does not get there).
+pub fn solve(stiffness: &stiffness::Stiffness, free: &[bool], f: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    let n = stiffness.n;
     let apply = |u: &[[f64; 3]]| -> Vec<[f64; 3]> {
         let mut out = stiffness.apply(1.0, u);
-        for (o, f) in out.iter_mut().zip(&free) {
+        for (o, f) in out.iter_mut().zip(free) {
             if !f {
                 *o = [0.0; 3];
             }
@@ -173,16 +184,10 @@ pub fn static_solve<const N: usize, const S: usize, const T: usize>(
             .map(|(x, y)| x[0] * y[0] + x[1] * y[1] + x[2] * y[2])
             .sum()
     };
-    let mut r: Vec<[f64; 3]> = (0..n as u16)
-        .map(|i| model.external_force(i))
-        .zip(&free)
-        .map(|(f, fr)| {
-            if *fr {
-                [f.x as f64, f.y as f64, f.z as f64]
-            } else {
-                [0.0; 3]
-            }
-        })
+    let mut r: Vec<[f64; 3]> = f
+        .iter()
+        .zip(free)
+        .map(|(f, fr)| if *fr { *f } else { [0.0; 3] })
         .collect();
     let mut u = vec![[0.0; 3]; n];
     let mut p = r.clone();

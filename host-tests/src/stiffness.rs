@@ -4,6 +4,7 @@
 // Dense 3 x 3 blocks read best by index.
 #![allow(clippy::needless_range_loop)]
 
+use springmesh::mesh::Mesh;
 use springmesh::Model;
 
 /// A tetrahedron's nodes, `1 / V0` (1/m^3), `dV/dx` (m^2) and volume stiffness `k_v` (Pa).
@@ -22,6 +23,11 @@ pub struct Stiffness {
 impl Stiffness {
     /// The stiffness of `m` at its rest positions.
     pub fn new<const N: usize, const S: usize, const T: usize>(m: &Model<N, S, T>) -> Stiffness {
+        Self::of_mesh(&m.mesh())
+    }
+
+    /// The stiffness of `mesh` at its rest positions.
+    pub fn of_mesh(m: &Mesh<'_>) -> Stiffness {
         let rest = m.rest_positions();
         let p = |i: usize| {
             let v = rest[i];
@@ -38,8 +44,7 @@ impl Stiffness {
                 (i, j, s.stiffness() as f64, d.map(|x| x / l))
             })
             .collect();
-        let mesh = m.mesh();
-        let terms = mesh.volume_terms();
+        let terms = m.volume_terms();
         let tets = m
             .tetrahedra()
             .iter()

@@ -11,8 +11,8 @@ use springmesh::{
 
 /// Nodes of the coarse lobe.
 pub const N: usize = lobe_coarse::NODES;
-/// Room for its boundary.
-pub const B: usize = 512;
+/// Room for a lobe's boundary.
+pub const B: usize = 2048;
 /// The tool's radius (m), as the haptic loop's.
 pub const RADIUS: f32 = crate::haptic::TOOL_RADIUS;
 
@@ -34,8 +34,8 @@ pub fn boundary_of(mesh: &Mesh<'_>) -> Box<BoundaryBuffer<B>> {
     out
 }
 
-/// The lobe, its boundary and the state settled under gravity.
-pub struct Lobe {
+/// A lobe of `M` nodes, its boundary and the state settled under gravity.
+pub struct Lobe<const M: usize = N> {
     /// The baked mesh.
     pub mesh: Mesh<'static>,
     /// Its boundary triangles.
@@ -43,31 +43,46 @@ pub struct Lobe {
     /// Gravity.
     pub loads: Loads<0>,
     /// At rest under gravity.
-    pub settled: Box<State<N>>,
-    /// The haptic loop's probe settings: half the stiffest stable coupling at 1 ms.
+    pub settled: Box<State<M>>,
+    /// The haptic loop's probe settings: half the stiffest stable coupling at `dt`.
     pub settings: ProbeSettings,
+    /// The step (s).
+    pub dt: f32,
 }
 
 impl Lobe {
-    /// Builds it: 3 s of position Verlet at 1 ms under gravity from rest.
+    /// The coarse lobe the haptic loop steps, at its 1 ms.
     pub fn new() -> Lobe {
-        let mesh = lobe_coarse::MESH.mesh().expect("baked lobe");
+        Lobe::of(lobe_coarse::MESH.mesh().expect("baked lobe"), DT)
+    }
+}
+
+impl<const M: usize> Lobe<M> {
+    /// `mesh` at step `dt` (s): 3 s of position Verlet under gravity from rest, and the probe
+    /// coupled at half the stiffest coupling stable at `dt`, as the haptic loop's (its
+    /// damper and slew scaled by `dt / 1 ms`).
+    pub fn of(mesh: Mesh<'static>, dt: f32) -> Lobe<M> {
         let surface = boundary_of(&mesh);
         let mut loads: Loads<0> = Loads::new();
         loads.set_gravity(Vec3::new(0.0, 0.0, -9.81)).unwrap();
-        let mut settled: Box<State<N>> = Box::default();
+        let mut settled: Box<State<M>> = Box::default();
         settled.reset(&mesh).unwrap();
-        let k = stability::max_coupling_stiffness(&mesh, &mut settled, DT, 0.01);
-        for _ in 0..3000 {
-            PositionVerlet.step(&mesh, &loads, &mut settled, DT).unwrap();
+        // The haptic loop's damper, in proportion to the step: its share of a node's
+        // stability budget stays the same.
+        let damping = 0.01 * dt / DT;
+        let k = stability::max_coupling_stiffness(&mesh, &mut settled, dt, damping);
+        for _ in 0..(3.0 / dt).round() as usize {
+            PositionVerlet
+                .step(&mesh, &loads, &mut settled, dt)
+                .unwrap();
         }
         let settings = ProbeSettings {
             stiffness: 0.5 * k,
-            damping: 0.01,
+            damping,
             max_force: 5.0,
-            max_slew: 0.5,
-            dt: DT,
-            device_dt: DT,
+            max_slew: 0.5 * dt / DT,
+            dt,
+            device_dt: dt,
         };
         Lobe {
             mesh,
@@ -75,6 +90,7 @@ impl Lobe {
             loads,
             settled,
             settings,
+            dt,
         }
     }
 
@@ -104,9 +120,11 @@ impl Lobe {
             if d <= 0.0 {
                 continue; // faces down or sideways
             }
-            let u = ((at.0 - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (at.1 - p[0][1]))
+            let u = ((at.0 - p[0][0]) * (p[2][1] - p[0][1])
+                - (p[2][0] - p[0][0]) * (at.1 - p[0][1]))
                 / d;
-            let v = ((p[1][0] - p[0][0]) * (at.1 - p[0][1]) - (at.0 - p[0][0]) * (p[1][1] - p[0][1]))
+            let v = ((p[1][0] - p[0][0]) * (at.1 - p[0][1])
+                - (at.0 - p[0][0]) * (p[1][1] - p[0][1]))
                 / d;
             if u < -1e-9 || v < -1e-9 || u + v > 1.0 + 1e-9 {
                 continue;
@@ -124,7 +142,7 @@ impl Lobe {
     }
 }
 
-impl Default for Lobe {
+impl Default for Lobe<N> {
     fn default() -> Self {
         Self::new()
     }
@@ -142,14 +160,21 @@ pub struct Sample {
 
 /// A straight-down press at `(x, y)` from `start` (m, the tool's bottom) to `end` at `speed`
 /// (m/s), surface contact, from the settled lobe; one sample a tick.
-pub fn press(lobe: &Lobe, at: (f64, f64), start: f64, end: f64, speed: f64) -> Vec<Sample> {
+pub fn press<const M: usize>(
+    lobe: &Lobe<M>,
+    at: (f64, f64),
+    start: f64,
+    end: f64,
+    speed: f64,
+) -> Vec<Sample> {
     let mut state = lobe.settled.clone();
     let mut probe = lobe.probe();
     let boundary = lobe.boundary();
-    let ticks = ((start - end) / (speed * DT as f64)).ceil() as usize;
+    let dt = lobe.dt;
+    let ticks = ((start - end) / (speed * dt as f64)).ceil() as usize;
     let mut out = Vec::with_capacity(ticks + 1);
     for k in 0..=ticks {
-        let bottom = start - (k as f64) * speed * DT as f64;
+        let bottom = start - (k as f64) * speed * dt as f64;
         let tool = Tool::new(
             Vec3::new(at.0 as f32, at.1 as f32, (bottom + RADIUS as f64) as f32),
             RADIUS,
@@ -158,7 +183,7 @@ pub fn press(lobe: &Lobe, at: (f64, f64), start: f64, end: f64, speed: f64) -> V
             .surface_tick(&lobe.mesh, &boundary, &state, tool)
             .expect("tick");
         PositionVerlet
-            .step(&lobe.mesh, &(&lobe.loads, &*probe), &mut state, DT)
+            .step(&lobe.mesh, &(&lobe.loads, &*probe), &mut state, dt)
             .expect("step");
         out.push(Sample { bottom, force });
     }
@@ -167,7 +192,7 @@ pub fn press(lobe: &Lobe, at: (f64, f64), start: f64, end: f64, speed: f64) -> V
 
 /// The distance (m) from `p` to the nearest point of the surface with the nodes at
 /// `positions`, over every boundary triangle, in f64.
-pub fn distance(lobe: &Lobe, positions: &[Vec3], p: [f64; 3]) -> f64 {
+pub fn distance<const M: usize>(lobe: &Lobe<M>, positions: &[Vec3], p: [f64; 3]) -> f64 {
     lobe.boundary()
         .triangles()
         .iter()
@@ -186,7 +211,8 @@ pub fn distance(lobe: &Lobe, positions: &[Vec3], p: [f64; 3]) -> f64 {
 fn closest64(p: [f64; 3], [a, b, c]: [[f64; 3]; 3]) -> [f64; 3] {
     let sub = |u: [f64; 3], v: [f64; 3]| [u[0] - v[0], u[1] - v[1], u[2] - v[2]];
     let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-    let along = |o: [f64; 3], d: [f64; 3], t: f64| [o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]];
+    let along =
+        |o: [f64; 3], d: [f64; 3], t: f64| [o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]];
     let (ab, ac, ap) = (sub(b, a), sub(c, a), sub(p, a));
     let (d1, d2) = (dot(ab, ap), dot(ac, ap));
     if d1 <= 0.0 && d2 <= 0.0 {
@@ -221,4 +247,63 @@ fn closest64(p: [f64; 3], [a, b, c]: [[f64; 3]; 3]) -> [f64; 3] {
         a[1] + ab[1] * v + ac[1] * w,
         a[2] + ab[2] * v + ac[2] * w,
     ]
+}
+
+/// The linear f64 reference for a press whose tool's lowest point is at `bottom` (m) over
+/// `at`: the contact the proxy finds on the settled lobe there (its depth `d0`, normal `n`,
+/// contact point's weights `w` and the patch's shares `p`), and the force
+/// `F = k d0 / (1 + k c)` of the coupling `k` in series with the mesh's compliance at the
+/// contact, `c = n . (sum_k w_k g_k)`, `g = K^-1 (p n)` solved in f64 at rest (pinned nodes
+/// held). `None` where the tool does not touch.
+pub fn static_press<const M: usize>(lobe: &Lobe<M>, at: (f64, f64), bottom: f64) -> Option<f64> {
+    // Unlimited, so that the mesh forces are the patch's shares; the contact found at the
+    // surface (a tool that starts inside touches nothing), then followed to the depth.
+    let mut probe: Box<Probe<16>> = Box::default();
+    let settings = ProbeSettings {
+        max_force: 1e6,
+        max_slew: 1e6,
+        ..lobe.settings
+    };
+    let mut scratch = lobe.settled.clone();
+    probe.configure(settings, &lobe.mesh, &mut scratch).ok()?;
+    let settled = &*lobe.settled;
+    let (surface, _) = lobe.height(settled.positions(), at)?;
+    for b in [surface - 1e-6, bottom] {
+        let tool = Tool::new(
+            Vec3::new(at.0 as f32, at.1 as f32, (b + RADIUS as f64) as f32),
+            RADIUS,
+        );
+        probe
+            .surface_tick(&lobe.mesh, &lobe.boundary(), settled, tool)
+            .ok()?;
+    }
+    let c = probe.contact()?;
+    let n = [c.normal.x as f64, c.normal.y as f64, c.normal.z as f64];
+    let total: f64 = probe.mesh_forces().map(|(_, f)| f.length() as f64).sum();
+    let mut load = vec![[0.0f64; 3]; M];
+    for (i, f) in probe.mesh_forces() {
+        let share = f.length() as f64 / total;
+        for a in 0..3 {
+            load[i as usize][a] += share * n[a];
+        }
+    }
+    let free: Vec<bool> = lobe
+        .mesh
+        .inverse_masses()
+        .iter()
+        .map(|w| *w != 0.0)
+        .collect();
+    let g = crate::solve(
+        &crate::stiffness::Stiffness::of_mesh(&lobe.mesh),
+        &free,
+        &load,
+    );
+    let compliance: f64 = c
+        .corners
+        .iter()
+        .zip(c.weights)
+        .map(|(&i, w)| w as f64 * (0..3).map(|a| n[a] * g[i as usize][a]).sum::<f64>())
+        .sum();
+    let k = lobe.settings.stiffness as f64;
+    Some(k * c.depth as f64 / (1.0 + k * compliance))
 }

@@ -6,7 +6,7 @@
 use springmesh::contact::{Boundary, BoundaryBuffer};
 use springmesh::mesh::{Split, TetBox, TetSource};
 use springmesh::{Error, Material, Tool, Vec3};
-use springmesh_host_tests::surface::{distance, press, Lobe, Sample, RADIUS};
+use springmesh_host_tests::surface::{distance, press, static_press, Lobe, Sample, RADIUS};
 
 /// Points of a 3 mm grid within 12.4 mm of the top's axis (57 points).
 fn grid() -> Vec<(f64, f64)> {
@@ -57,7 +57,12 @@ struct Pressed {
     at4: f64,
 }
 
-fn pressed(lobe: &Lobe, at: (f64, f64), samples: &[Sample], surface: f64) -> Pressed {
+fn pressed<const M: usize>(
+    lobe: &Lobe<M>,
+    at: (f64, f64),
+    samples: &[Sample],
+    surface: f64,
+) -> Pressed {
     let first = samples
         .iter()
         .find(|s| s.force != Vec3::ZERO)
@@ -94,13 +99,16 @@ fn proxy_slow_presses_feel_the_surface_everywhere_on_the_top() {
     let mut results = Vec::new();
     let debug = std::env::var_os("PROXY_DEBUG").is_some();
     for (what, at) in &points {
-        let (settled, _) = lobe.height(lobe.settled.positions(), *at).expect("on the lobe");
+        let (settled, _) = lobe
+            .height(lobe.settled.positions(), *at)
+            .expect("on the lobe");
         let (rest, _) = lobe.height(lobe.mesh.rest_positions(), *at).unwrap();
         let samples = press(&lobe, *at, settled + 1e-3, rest - 8e-3, 5e-3);
         let p = pressed(&lobe, *at, &samples, settled);
+        let reference = static_press(&lobe, *at, settled - 4e-3).expect("a contact");
         if debug {
             println!(
-                "{what} ({:.1}, {:.1}) mm: surface {:.3} mm, first {:.4} mm, at 4 mm {:.4} N",
+                "{what} ({:.1}, {:.1}) mm: surface {:.3} mm, first {:.4} mm, at 4 mm {:.4} N, static {reference:.4} N",
                 at.0 * 1e3,
                 at.1 * 1e3,
                 settled * 1e3,
@@ -108,11 +116,21 @@ fn proxy_slow_presses_feel_the_surface_everywhere_on_the_top() {
                 p.at4
             );
         }
-        results.push((*what, *at, settled, p));
+        results.push((*what, *at, reference, p));
     }
     let mean = results.iter().map(|r| r.3.at4).sum::<f64>() / results.len() as f64;
     let (mut worst_first, mut lowest) = (0.0f64, f64::MAX);
-    for (what, at, _, p) in &results {
+    let mut worst_static = 0.0f64;
+    for (what, at, reference, p) in &results {
+        let off = (p.at4 / reference - 1.0).abs();
+        worst_static = worst_static.max(off);
+        assert!(
+            off <= 0.2,
+            "{what} at ({:.1}, {:.1}) mm: {:.4} N at 4 mm, the static solve {reference:.4} N",
+            at.0 * 1e3,
+            at.1 * 1e3,
+            p.at4
+        );
         let off = p.first.abs();
         worst_first = worst_first.max(off);
         lowest = lowest.min(p.at4);
@@ -133,7 +151,7 @@ fn proxy_slow_presses_feel_the_surface_everywhere_on_the_top() {
     }
     let highest = results.iter().map(|r| r.3.at4).fold(0.0, f64::max);
     println!(
-        "proxy presses: {} points ({} grid, {} on the top triangles); first force within {:.4} mm of the settled surface; at 4 mm {:.4} N mean, {:.4} to {:.4} N ({:.2} to {:.2} of the mean)",
+        "proxy presses: {} points ({} grid, {} on the top triangles); first force within {:.4} mm of the settled surface; at 4 mm {:.4} N mean, {:.4} to {:.4} N ({:.2} to {:.2} of the mean), within {:.1}% of the static f64 solve",
         results.len(),
         grid().len(),
         results.len() - grid().len(),
@@ -142,7 +160,8 @@ fn proxy_slow_presses_feel_the_surface_everywhere_on_the_top() {
         lowest,
         highest,
         lowest / mean,
-        highest / mean
+        highest / mean,
+        worst_static * 100.0
     );
 }
 
@@ -171,7 +190,10 @@ fn proxy_forces_balance_and_bad_tools_are_refused() {
             sum[2] += m.z as f64;
         }
         let worst = sum.iter().fold(0.0f64, |a, s| a.max(s.abs()));
-        assert!(worst <= 1e-6 * f.length() as f64 + 1e-12, "tick {k}: {worst:e} N");
+        assert!(
+            worst <= 1e-6 * f.length() as f64 + 1e-12,
+            "tick {k}: {worst:e} N"
+        );
         springmesh::Integrator::step(
             &mut springmesh::PositionVerlet,
             &lobe.mesh,
@@ -230,4 +252,137 @@ fn proxy_boundaries_are_checked_when_lent() {
         Err(Error::CapacityExceeded(springmesh::Capacity::Triangles))
     );
     assert!(small.is_empty());
+}
+
+/// A slide across the top at 3 mm depth and 0.1 m/s, shading on: the tool's lowest point
+/// follows the settled surface 3 mm under it, from x = -10 mm to +10 mm at y = 1 mm, after a
+/// slow press to that depth. Across every edge it crosses, the force turns by at most 10
+/// degrees a tick and never drops to zero.
+#[test]
+fn proxy_slide_turns_smoothly_across_edges() {
+    let lobe = Lobe::new();
+    let boundary = lobe.boundary();
+    let mut state = lobe.settled.clone();
+    let mut probe = lobe.probe();
+    let y = 1e-3;
+    let path = |x: f64| -> f64 {
+        let (z, _) = lobe.height(lobe.settled.positions(), (x, y)).unwrap();
+        z - 3e-3 + RADIUS as f64
+    };
+    let mut tick =
+        |x: f64, z: f64, state: &mut springmesh::State<{ springmesh_host_tests::surface::N }>| {
+            let tool = Tool::new(Vec3::new(x as f32, y as f32, z as f32), RADIUS);
+            let f = probe
+                .surface_tick(&lobe.mesh, &boundary, state, tool)
+                .unwrap();
+            springmesh::Integrator::step(
+                &mut springmesh::PositionVerlet,
+                &lobe.mesh,
+                &(&lobe.loads, &*probe),
+                state,
+                1e-3,
+            )
+            .unwrap();
+            (f, probe.contact().map(|c| c.triangle))
+        };
+    // Down at 5 mm/s from 1 mm above to 3 mm in, then 200 ms of hold.
+    let (x0, z0) = (-10e-3, path(-10e-3));
+    for k in 0..=800 {
+        tick(x0, z0 + 4e-3 - k as f64 * 5e-6, &mut state);
+    }
+    for _ in 0..200 {
+        tick(x0, z0, &mut state);
+    }
+    let (mut worst, mut weakest, mut crossings) = (0.0f64, f64::MAX, 0);
+    let (mut last, mut last_tri) = tick(x0, z0, &mut state);
+    for k in 1..=200 {
+        let x = x0 + k as f64 * 1e-4;
+        let (f, tri) = tick(x, path(x), &mut state);
+        let cos = (f.dot(last) / (f.length() * last.length())).clamp(-1.0, 1.0) as f64;
+        let turn = cos.acos().to_degrees();
+        worst = worst.max(turn);
+        weakest = weakest.min(f.length() as f64);
+        crossings += usize::from(tri != last_tri);
+        assert!(
+            f.length() > 0.0,
+            "tick {k} at x = {:.1} mm: no force",
+            x * 1e3
+        );
+        assert!(
+            turn <= 10.0,
+            "tick {k} at x = {:.1} mm: turned {turn:.2} degrees",
+            x * 1e3
+        );
+        (last, last_tri) = (f, tri);
+    }
+    println!(
+        "proxy slide: 20 mm at 0.1 m/s, 3 mm deep, {crossings} contact triangles crossed; largest turn {worst:.2} degrees a tick, weakest force {weakest:.4} N"
+    );
+    assert!(crossings >= 2, "the slide crossed {crossings} edges");
+}
+
+/// The same presses on the 840-node sample lobe (its tables, pinned as the coarse lobe is,
+/// below z = -8 mm), at half its safe step, with the probe at half its stiffest coupling
+/// there: it too feels its surface at every grid point (the first force within 0.1 mm of it,
+/// a force 4 mm in). Its forces are printed beside the coarse lobe's, not bound to them: the
+/// reaction patch scales with the elements (`contact::proxy::PATCH`), so the coarse lobe
+/// feels stiffer, and the 20% does not hold (see the README's haptic section).
+#[test]
+fn proxy_the_fine_lobe_feels_its_surface_too() {
+    use springmesh_host_tests::golden::lobe;
+    let coarse = Lobe::new();
+    let inverse: Vec<f32> = lobe::POSITIONS
+        .iter()
+        .zip(&lobe::MASSES)
+        .map(|(p, m)| if p.z < -0.008 { 0.0 } else { 1.0 / m })
+        .collect();
+    let baked = springmesh::mesh::BakedMesh {
+        inverse_masses: Box::leak(inverse.into_boxed_slice()),
+        ..lobe::MESH
+    };
+    let mesh = baked.mesh().unwrap();
+    let mut scratch: Box<springmesh::State<{ lobe::NODES }>> = Box::default();
+    scratch.reset(&mesh).unwrap();
+    let safe = springmesh::Integrator::safe_step(&springmesh::PositionVerlet, &mesh, &mut scratch)
+        .unwrap();
+    // Half the safe step, as a whole number of microseconds.
+    let dt = (0.5 * safe * 1e6).floor() * 1e-6;
+    let fine: Lobe<{ lobe::NODES }> = Lobe::of(mesh, dt);
+    let (mut sum_c, mut sum_f, mut lo, mut hi) = (0.0, 0.0, f64::MAX, 0.0f64);
+    for at in grid() {
+        let (sc, _) = coarse.height(coarse.settled.positions(), at).unwrap();
+        let (sf, _) = fine.height(fine.settled.positions(), at).unwrap();
+        let c = pressed(
+            &coarse,
+            at,
+            &press(&coarse, at, sc + 5e-4, sc - 4.5e-3, 5e-3),
+            sc,
+        );
+        let f = pressed(
+            &fine,
+            at,
+            &press(&fine, at, sf + 5e-4, sf - 4.5e-3, 5e-3),
+            sf,
+        );
+        assert!(
+            f.first.abs() <= 1e-4 && f.at4 > 0.0,
+            "at ({:.1}, {:.1}) mm: first force {:.3} mm off, {:.4} N at 4 mm",
+            at.0 * 1e3,
+            at.1 * 1e3,
+            f.first * 1e3,
+            f.at4
+        );
+        sum_c += c.at4;
+        sum_f += f.at4;
+        lo = lo.min(f.at4 / c.at4);
+        hi = hi.max(f.at4 / c.at4);
+    }
+    let n = grid().len() as f64;
+    println!(
+        "proxy on the 840-node lobe at {:.0} us (safe step {:.1} us): at 4 mm {:.4} N mean against the coarse lobe's {:.4} N, {lo:.2} to {hi:.2} of it at a grid point",
+        dt * 1e6,
+        safe * 1e6,
+        sum_f / n,
+        sum_c / n
+    );
 }

@@ -26,10 +26,14 @@ pub const MAX_VALENCE: usize = 16;
 ///
 /// A reaction on the contact triangle's corners alone is a point load, and a coarse mesh is
 /// several times softer under a point load at a node than between nodes (4.6 times on the
-/// coarse lobe's top), which a user feels as soft spots. Shared over the nodes within 1.5
-/// edges of the contact point instead, by a smooth weight `(1 - d^2 / rho^2)^2`, the load is
-/// a patch wider than the elements, and the surface is as stiff at a node as between them.
-pub const PATCH: f32 = 1.5;
+/// coarse lobe's top), which a user feels as soft spots. Shared instead over the corners of
+/// the triangles around the contact triangle's corners, by the smooth weight
+/// `(1 - d^2 / rho^2)^2` of their distance `d` from the contact point with `rho` 2.5 longest
+/// edges, the load is a patch about two elements across, and the surface is as stiff at a
+/// node as between nodes (within 0.75 to 1.14 of the mean on the coarse lobe,
+/// `cargo test --release -p springmesh-host-tests --test proxy`). The price: the surface is
+/// felt at the mesh's resolution, so a coarse mesh feels stiffer than a fine one would.
+pub const PATCH: f32 = 2.5;
 
 /// How the proxy renders the surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
