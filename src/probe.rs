@@ -254,17 +254,9 @@ impl<const G: usize> Probe<G> {
         Ok(())
     }
 
-    /// Sets how surface contact renders: shading, and Coulomb friction (each coefficient
-    /// finite and not negative, the dynamic one at most the static one; refused otherwise
-    /// with `NonFinite`, `Negative` or `OutOfRange(Damping)`, the probe unchanged).
-    pub fn set_proxy(&mut self, settings: ProxySettings) -> Result<(), Error> {
-        non_negative(settings.static_friction, Param::Damping)?;
-        non_negative(settings.dynamic_friction, Param::Damping)?;
-        if settings.dynamic_friction > settings.static_friction {
-            return Err(Error::OutOfRange(Param::Damping));
-        }
+    /// Sets how surface contact renders ([`ProxySettings`]); kept by `configure`.
+    pub fn set_proxy(&mut self, settings: ProxySettings) {
         self.proxy_settings = settings;
-        Ok(())
     }
 
     /// The surface contact of the last [`surface_tick`](Self::surface_tick), if the tool
@@ -357,7 +349,7 @@ impl<const G: usize> Probe<G> {
     /// let mut probe: Probe<4> = Probe::new();
     /// probe.configure(ProbeSettings::new(5.0, 0.0, 1.0, 1.0, 1.0e-3), &mesh, &mut state)?;
     /// // The cube's own faces, unshaded (its edges' vertex normals lean out).
-    /// probe.set_proxy(ProxySettings { shading: false, ..ProxySettings::DEFAULT })?;
+    /// probe.set_proxy(ProxySettings { faceted: true });
     /// // A 2 mm tool above the top face, between its nodes, then 1 mm into it.
     /// let above = Tool::new(Vec3::new(0.005, 0.007, 0.0225), 0.002);
     /// assert_eq!(probe.surface_tick(&mesh, &boundary, &state, above)?, Vec3::ZERO);
@@ -389,10 +381,10 @@ impl<const G: usize> Probe<G> {
         }
         let v_tool = self.tool_velocity(tool.position);
         let x = state.positions();
-        let (p, r, shading) = (tool.position, tool.radius, &self.proxy_settings);
+        let (p, r, how) = (tool.position, tool.radius, &self.proxy_settings);
         self.contact = match self.contact {
-            Some(c) => proxy::track(boundary, x, c.triangle, p, r, shading),
-            None => proxy::find(boundary, x, p, r, shading),
+            Some(c) => proxy::track(boundary, x, c.triangle, p, r, how),
+            None => proxy::find(boundary, x, p, r, how),
         };
         self.saturated = false;
         match self.contact {

@@ -13,11 +13,11 @@ cargo build -q --release
 out=$(timeout 600 cargo run -q --release | tr -d '\r')
 echo "$out" | grep -v '^hash '
 echo "$out" | grep -q '^done, 0 failures$'
-[ "$(echo "$out" | grep -c ': 139 nodes 746 springs, 1000 ticks at 1 kHz, 0 periods missed, longest tick 0\.[0-9]* periods, 0 errors, ')" = 2 ] || {
+[ "$(echo "$out" | grep -c ': 139 nodes 746 springs, 1000 ticks at 1 kHz, 0 periods missed, longest tick 0\.[0-9]* periods, 0 errors, ')" = 3 ] || {
   echo "a haptic loop missed a period, failed or ran short" >&2
   exit 1
 }
-if ! diff <(echo "$out" | grep '^hash ') <(grep -E '^hash (square|tet|contact|haptic) ' "$golden"); then
+if ! diff <(echo "$out" | grep '^hash ') <(grep -E '^hash (square|tet|contact|haptic|proxy) ' "$golden"); then
   echo "STM32F405 hashes differ from $golden" >&2
   exit 1
 fi

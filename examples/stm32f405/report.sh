@@ -45,9 +45,13 @@ stack=$(echo "$out" | sed -n 's/.*peak stack \([0-9]*\) B.*$/\1/p' | sort -n | t
   python3 ticks.py "$elf" target/ticks.hits --markdown
   echo
   echo "Counted under QEMU by the plugin on the markers around each tick (the probe's touch, the mesh"
-  echo "step, three DWT reads). The step takes one of two counts: the smaller with the tool clear of the"
-  echo "lobe, the larger with the probe's 16 nodes coupled (the point forces it hands the step); the touch"
-  echo "moves with the coupled set too. Two budgets, side by side: QEMU's is an instruction count (at"
+  echo "step, three DWT reads). The step takes one of a few counts: the smaller with the tool clear of the"
+  echo "lobe, the larger with the probe's nodes coupled (the point forces it hands the step); the touch"
+  echo "moves with the coupled set too. The proxy's touch is worst on the tick of first contact (its scan"
+  echo "of the boundary's 196 triangles, the walk, the shading and the reaction's patch); in contact it takes"
+  echo "about half that. The proxy with refined lengths runs untimed here (its hash only): its step alone"
+  echo "takes most of QEMU's budget (the refined row's), and the proxy's touch would pass it. Two budgets,"
+  echo "side by side: QEMU's is an instruction count (at"
   echo "\`-icount shift=4\` an instruction takes 16 ns, so a millisecond holds 62,500 of them, 2.7 cycles an"
   echo "instruction at 168 MHz), and it decides only whether the emulated loop misses a period. The chip's"
   echo "is cycles: by the model (\`python3 ticks.py ELF HITS --markdown\`: the loops at their modelled cost,"

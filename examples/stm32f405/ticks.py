@@ -17,7 +17,10 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mps-cores"))
 import cycles  # noqa: E402
 import pair  # noqa: E402
 
-METHODS = ["position_verlet", "position_verlet_refined"]
+# The timed loops, in the firmware's order (main.rs: the proxy with refined lengths runs
+# untimed under QEMU).
+LOOPS = [("haptic", "position_verlet"), ("haptic", "position_verlet_refined"),
+         ("proxy", "position_verlet")]
 TICKS = 1000
 NODES, SPRINGS = 139, 746
 BUDGET = 168_000
@@ -34,6 +37,9 @@ QEMU_BUDGET = 1_000_000 // 16
 WAIT_STATES = 5
 LINE = 16
 TABLE_BYTES = SPRINGS * 16 + 2 * NODES * 4
+# The proxy also reads the boundary's tables (12 bytes a triangle) in its scan for first
+# contact: counted twice over, a bound for the scan's corner reads and the walk's.
+PROXY_BYTES = 196 * 12
 
 
 def flash_stalls():
@@ -59,29 +65,32 @@ def main():
     elf, hits = sys.argv[1], sys.argv[2]
     costs = cycles.loop_costs(elf)
     counts = ticks(hits)
-    if len(counts) != TICKS * len(METHODS):
-        sys.exit(f"{len(counts)} ticks counted, {TICKS * len(METHODS)} expected")
+    if len(counts) != TICKS * len(LOOPS):
+        sys.exit(f"{len(counts)} ticks counted, {TICKS * len(LOOPS)} expected")
     rows = []
-    for k, name in enumerate(METHODS):
+    for k, (touch, name) in enumerate(LOOPS):
         part = [t for t, _ in counts[k * TICKS:(k + 1) * TICKS]]
         steps = sorted({s for _, s in counts[k * TICKS:(k + 1) * TICKS]})
         spring, nodes = cycles.STEPS[name]
         i_loops = SPRINGS * costs[spring][0] + NODES * sum(costs[n][0] for n in nodes)
         c_loops = SPRINGS * costs[spring][1] + NODES * sum(costs[n][1] for n in nodes)
         worst = max(part)
-        est = c_loops + 2 * (worst - i_loops) + flash_stalls()
-        rows.append((name, min(part), worst, est, steps))
+        probe = max(t - s for t, s in counts[k * TICKS:(k + 1) * TICKS])
+        est = c_loops + 2 * (worst - i_loops) + flash_stalls() + (
+            2 * WAIT_STATES * -(-PROXY_BYTES // LINE) if touch == "proxy" else 0)
+        rows.append((f"{touch} {name}", min(part), worst, est, steps, probe))
     if "--markdown" in sys.argv:
-        print(f"| haptic tick ({NODES} nodes, {SPRINGS} springs) | instructions a step (every one of {TICKS}) "
-              f"| instructions a tick (fewest, most) | QEMU: worst tick of its {QEMU_BUDGET:,}-instruction budget "
-              f"| cycles, worst tick (model, {flash_stalls():,} of them flash waits) | chip: of 1 ms at 168 MHz (model) |")
-        print("|---|---:|---:|---:|---:|---:|")
-        for name, lo, hi, est, steps in rows:
+        print(f"| loop ({NODES} nodes, {SPRINGS} springs) | instructions a step (every one of {TICKS}) "
+              f"| probe's touch, most | instructions a tick (fewest, most) "
+              f"| QEMU: worst tick of its {QEMU_BUDGET:,}-instruction budget "
+              f"| cycles, worst tick (model, flash waits included) | chip: of 1 ms at 168 MHz (model) |")
+        print("|---|---:|---:|---:|---:|---:|---:|")
+        for name, lo, hi, est, steps, probe in rows:
             st = " or ".join(f"{s:,}" for s in steps)
-            print(f"| {name} | {st} | {lo:,} to {hi:,} | {100 * hi / QEMU_BUDGET:.0f}% | {est:,.0f} "
+            print(f"| {name} | {st} | {probe:,} | {lo:,} to {hi:,} | {100 * hi / QEMU_BUDGET:.1f}% | {est:,.0f} "
                   f"| {100 * est / BUDGET:.0f}% |")
     else:
-        for name, lo, hi, est, steps in rows:
+        for name, lo, hi, est, steps, _ in rows:
             print(f"{name}: steps of {steps} instructions, {lo} to {hi} a tick ({100 * hi / QEMU_BUDGET:.0f}% of "
                   f"QEMU's budget), about {est:.0f} cycles at worst ({100 * est / BUDGET:.0f}% of 1 ms by the model)")
 

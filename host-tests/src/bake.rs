@@ -71,19 +71,40 @@ fn f(x: f32) -> String {
     format!("f(0x{:08x})", x.to_bits())
 }
 
-/// Table sizes (bytes) in flash: positions, masses, inverse masses, springs, tetrahedra.
-pub fn table_bytes(m: &BakeModel) -> [usize; 5] {
+/// Table sizes (bytes) in flash: positions, masses, inverse masses, springs, tetrahedra,
+/// boundary (12 bytes a triangle: its corners and its neighbours; 0 if it does not close).
+pub fn table_bytes(m: &BakeModel) -> [usize; 6] {
     [
         12 * m.node_count(),
         4 * m.node_count(),
         4 * m.node_count(),
         16 * m.spring_count(),
         std::mem::size_of_val(m.tetrahedra()) + std::mem::size_of_val(m.mesh().volume_terms()),
+        boundary(m).map_or(0, |(t, _)| 12 * t.len()),
     ]
 }
 
-/// The Rust source of the baked tables of `m`, headed by `provenance` (comment lines).
-pub fn source(m: &BakeModel, provenance: &str) -> String {
+/// The boundary of `m`'s tetrahedra (`contact::BoundaryBuffer::from_tetrahedra`): its
+/// triangles, wound outward, and their neighbours.
+pub fn boundary(m: &BakeModel) -> Result<(Vec<[u16; 3]>, Vec<[u16; 3]>), springmesh::Error> {
+    let nodes: Vec<[f32; 3]> = m.rest_positions().iter().map(|p| [p.x, p.y, p.z]).collect();
+    let tets: Vec<[u16; 4]> = m.tetrahedra().iter().map(|t| t.nodes()).collect();
+    let mut out: Box<springmesh::contact::BoundaryBuffer<16_384>> = Box::default();
+    springmesh::mesh::TetSource::boundary(
+        &springmesh::mesh::TetMesh {
+            nodes: &nodes,
+            tetrahedra: &tets,
+        },
+        &mut *out,
+    )?;
+    let b = out.boundary(&m.mesh())?;
+    Ok((b.triangles().to_vec(), b.neighbours().to_vec()))
+}
+
+/// The Rust source of the baked tables of `m`, headed by `provenance` (comment lines), with
+/// its boundary (refused if its tetrahedra's faces do not close).
+pub fn source(m: &BakeModel, provenance: &str) -> Result<String, springmesh::Error> {
+    let (triangles, neighbours) = boundary(m)?;
     let mut s = String::new();
     for l in provenance.lines() {
         let _ = writeln!(s, "// {l}");
@@ -113,8 +134,13 @@ pub fn source(m: &BakeModel, provenance: &str) -> String {
     );
     let _ = writeln!(
         s,
-        "/// Tetrahedra of the baked mesh.\npub const TETRAHEDRA: usize = {};\n",
+        "/// Tetrahedra of the baked mesh.\npub const TETRAHEDRA: usize = {};",
         m.tetrahedra().len()
+    );
+    let _ = writeln!(
+        s,
+        "/// Boundary triangles of the baked mesh.\npub const TRIANGLES: usize = {};\n",
+        triangles.len()
     );
     let _ = writeln!(
         s,
@@ -178,7 +204,15 @@ pub fn source(m: &BakeModel, provenance: &str) -> String {
         }
         "&VOLUME_TABLE"
     };
+    let _ = writeln!(s, "];\n\n/// Boundary triangles, node indices wound outward (`contact::Boundary`).\npub static BOUNDARY: [[u16; 3]; TRIANGLES] = [");
+    for t in &triangles {
+        let _ = writeln!(s, "    [{}, {}, {}],", t[0], t[1], t[2]);
+    }
+    let _ = writeln!(s, "];\n\n/// Each boundary triangle's neighbours across its edges (edge e from corner e to e + 1).\npub static BOUNDARY_NEIGHBOURS: [[u16; 3]; TRIANGLES] = [");
+    for t in &neighbours {
+        let _ = writeln!(s, "    [{}, {}, {}],", t[0], t[1], t[2]);
+    }
     let _ = writeln!(s, "];\n\n/// The baked mesh: `MESH.mesh()` checks the tables and lends them to the integrators.");
     let _ = writeln!(s, "pub static MESH: BakedMesh<'static> = BakedMesh {{\n    positions: &POSITIONS,\n    masses: &MASSES,\n    inverse_masses: &INVERSE_MASSES,\n    springs: &SPRING_TABLE,\n    tetrahedra: &TETRAHEDRON_TABLE,\n    volume_terms: {volume},\n}};");
-    s
+    Ok(s)
 }

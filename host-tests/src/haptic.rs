@@ -10,6 +10,7 @@
 //! is a fraction of the 168,000 cycles a millisecond at 168 MHz, where the sample's takes
 //! three milliseconds (the README's cycle table).
 
+use springmesh::contact::Boundary;
 use springmesh::integrate::Refined;
 use springmesh::mesh::Mesh;
 use springmesh::{
@@ -26,6 +27,19 @@ pub const TICKS: u32 = 1000;
 pub const DT: f32 = 1.0e-3;
 /// The integrators of the haptic loop, by name (rows `hash haptic NAME` of the golden file).
 pub const METHODS: [&str; 2] = ["position_verlet", "position_verlet_refined"];
+
+/// How the probe touches the lobe.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Touch {
+    /// The nodes inside the tool's sphere (`Probe::tick`): rows `hash haptic NAME`.
+    Nodes,
+    /// The surface, by the proxy on the baked boundary (`Probe::surface_tick`): rows
+    /// `hash proxy NAME`.
+    Surface,
+}
+
+/// The two contacts, by the scenario name of their golden rows.
+pub const TOUCHES: [(&str, Touch); 2] = [("haptic", Touch::Nodes), ("proxy", Touch::Surface)];
 /// Nodes the probe can couple at once.
 pub const COUPLED: usize = 16;
 /// The tool's radius (m).
@@ -49,6 +63,8 @@ pub struct Haptic {
     verlet: PositionVerlet,
     refined: Refined<PositionVerlet, { lobe_coarse::SPRINGS }>,
     method: usize,
+    /// The lobe's baked boundary, lent when the probe touches the surface.
+    boundary: Option<Boundary<'static>>,
 }
 
 impl Default for Haptic {
@@ -67,6 +83,7 @@ impl Haptic {
             verlet: PositionVerlet,
             refined: Refined::new(PositionVerlet),
             method: 0,
+            boundary: None,
         }
     }
 
@@ -74,6 +91,25 @@ impl Haptic {
     /// coupling, and readies integrator `method` (an index into [`METHODS`]): the refined
     /// lengths are set exactly here, so that every tick does the same work.
     pub fn set_up(&mut self, mesh: &Mesh<'_>, method: usize) -> Result<(), Error> {
+        self.set_up_touching(mesh, method, Touch::Nodes)
+    }
+
+    /// [`set_up`](Self::set_up), the probe touching as `touch` says (the surface's boundary
+    /// from the baked tables, checked against `mesh`).
+    pub fn set_up_touching(
+        &mut self,
+        mesh: &Mesh<'_>,
+        method: usize,
+        touch: Touch,
+    ) -> Result<(), Error> {
+        self.boundary = match touch {
+            Touch::Nodes => None,
+            Touch::Surface => Some(Boundary::new(
+                &lobe_coarse::BOUNDARY,
+                &lobe_coarse::BOUNDARY_NEIGHBOURS,
+                mesh,
+            )?),
+        };
         self.method = method;
         self.state.reset(mesh)?;
         self.loads.set_gravity(Vec3::new(0.0, 0.0, -9.81))?;
@@ -103,7 +139,10 @@ impl Haptic {
 
     /// The probe's tick `k`: couples the tool to the mesh and returns the device force (N).
     pub fn touch(&mut self, mesh: &Mesh<'_>, k: u32) -> Result<Vec3, Error> {
-        self.probe.tick(mesh, &self.state, Self::tool(k))
+        match &self.boundary {
+            Some(b) => self.probe.surface_tick(mesh, b, &self.state, Self::tool(k)),
+            None => self.probe.tick(mesh, &self.state, Self::tool(k)),
+        }
     }
 
     /// One mesh step of [`DT`] under gravity and the probe's forces.
@@ -121,8 +160,13 @@ impl Haptic {
 
 /// The haptic scenario's hash under `method`: [`TICKS`] ticks of touch and step from rest.
 pub fn run(h: &mut Haptic, method: usize) -> Result<u64, Error> {
+    run_touching(h, method, Touch::Nodes)
+}
+
+/// [`run`], the probe touching as `touch` says.
+pub fn run_touching(h: &mut Haptic, method: usize, touch: Touch) -> Result<u64, Error> {
     let mesh = lobe_coarse::MESH.mesh()?;
-    h.set_up(&mesh, method)?;
+    h.set_up_touching(&mesh, method, touch)?;
     for k in 0..TICKS {
         h.touch(&mesh, k)?;
         h.step(&mesh)?;

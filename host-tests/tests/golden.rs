@@ -28,7 +28,9 @@ fn golden_hashes_match_bit_for_bit() {
     let want = checked_in();
     assert_eq!(
         want.len(),
-        6 * METHODS.len() + haptic::METHODS.len() + 2 * fixed_golden::METHODS.len()
+        6 * METHODS.len()
+            + haptic::TOUCHES.len() * haptic::METHODS.len()
+            + 2 * fixed_golden::METHODS.len()
     );
     // Each run must reproduce its line, and must have moved the mesh (a hash of a state at
     // rest would prove nothing about the integrator).
@@ -99,16 +101,18 @@ fn golden_hashes_match_bit_for_bit() {
     }
     let mut h: Box<Haptic> = Box::default();
     let mesh = haptic::lobe_coarse::MESH.mesh().unwrap();
-    for (k, name) in haptic::METHODS.iter().enumerate() {
-        let hash = haptic::run(&mut h, k).unwrap();
-        // The run ends 4 mm into a press: the top is pushed in by millimetres.
-        check(
-            "haptic",
-            name,
-            hash,
-            h.state.max_displacement(&mesh),
-            1.0e-3,
-        );
+    for (scenario, touch) in haptic::TOUCHES {
+        for (k, name) in haptic::METHODS.iter().enumerate() {
+            let hash = haptic::run_touching(&mut h, k, touch).unwrap();
+            // The run ends 4 mm into a press: the top is pushed in by millimetres.
+            check(
+                scenario,
+                name,
+                hash,
+                h.state.max_displacement(&mesh),
+                1.0e-3,
+            );
+        }
     }
     // The fixed-point rows: integer arithmetic, the same bits on every machine.
     let mut fx: Box<FixedScenario> = Box::default();
@@ -128,24 +132,32 @@ fn golden_hashes_match_bit_for_bit() {
 #[test]
 fn haptic_scenario_presses_the_lobe() {
     let mesh = haptic::lobe_coarse::MESH.mesh().unwrap();
+    for (scenario, touch) in haptic::TOUCHES {
+        presses_the_lobe(&mesh, scenario, touch);
+    }
+}
+
+fn presses_the_lobe(mesh: &springmesh::mesh::Mesh<'_>, scenario: &str, touch: haptic::Touch) {
     let mut tops = [0.0f32; 2];
     for (method, top) in tops.iter_mut().enumerate() {
         let mut h: Box<Haptic> = Box::default();
-        h.set_up(&mesh, method).unwrap();
+        h.set_up_touching(mesh, method, touch).unwrap();
         let (mut deepest, mut clear) = (0.0f32, 0.0f32);
         for k in 0..haptic::TICKS {
-            let f = h.touch(&mesh, k).unwrap().length();
+            let f = h.touch(mesh, k).unwrap().length();
             assert!(f <= 5.0, "tick {k}: {f} N");
             match k % haptic::PRESS_TICKS {
                 16 => deepest = deepest.max(f),
                 0 => clear = clear.max(f),
                 _ => {}
             }
-            h.step(&mesh).unwrap();
+            h.step(mesh).unwrap();
         }
-        *top = h.state.max_displacement(&mesh);
+        *top = h.state.max_displacement(mesh);
         let name = haptic::METHODS[method];
-        println!("{name}: deepest press {deepest} N, clear of it {clear} N, moved {top} m");
+        println!(
+            "{scenario} {name}: deepest press {deepest} N, clear of it {clear} N, moved {top} m"
+        );
         assert!(deepest > 0.04, "{name} deepest press {deepest} N");
         assert!(clear < 0.02 * deepest, "{name} clear {clear} N");
     }

@@ -447,7 +447,7 @@ mod bit_for_bit {
     #[test]
     fn import_baked_file_is_what_the_baker_writes_now() {
         let committed = std::fs::read_to_string(data("lobe_baked.rs")).unwrap();
-        let fresh = bake::source(&runtime_as_bake_model(), "");
+        let fresh = bake::source(&runtime_as_bake_model(), "").unwrap();
         let tables = |s: &str| {
             s.lines()
                 .filter(|l| !l.starts_with("//"))
@@ -480,7 +480,7 @@ mod bit_for_bit {
             &Material::LIVER,
             pins,
         );
-        let fresh = bake::source(&model.unwrap(), "");
+        let fresh = bake::source(&model.unwrap(), "").unwrap();
         let tables = |s: &str| {
             s.lines()
                 .filter(|l| !l.starts_with("//"))

@@ -39,23 +39,15 @@ pub const PATCH: f32 = 2.5;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct ProxySettings {
-    /// The force along the normal interpolated from the vertex normals (force shading), not
-    /// the contact triangle's own: on by default.
-    pub shading: bool,
-    /// Coulomb friction coefficient (1) that holds the contact point on the tissue until the
-    /// tangential force passes it times the normal force: 0, off, by default.
-    pub static_friction: f32,
-    /// Coulomb friction coefficient (1) while sliding, at most `static_friction`.
-    pub dynamic_friction: f32,
+    /// The force along the contact triangle's own normal, so that the facets are felt, not
+    /// along the normal interpolated from the vertex normals (force shading, the default).
+    /// `false` by default, so that a probe's default settings are zero bits (`.bss`).
+    pub faceted: bool,
 }
 
 impl ProxySettings {
-    /// Shading on, no friction.
-    pub const DEFAULT: ProxySettings = ProxySettings {
-        shading: true,
-        static_friction: 0.0,
-        dynamic_friction: 0.0,
-    };
+    /// Shaded.
+    pub const DEFAULT: ProxySettings = ProxySettings { faceted: false };
 }
 
 impl Default for ProxySettings {
@@ -212,8 +204,8 @@ fn vertex_normal(boundary: &Boundary<'_>, x: &[Vec3], t: u16, v: u16) -> Vec3 {
 }
 
 /// The contact at the closest point `w` of triangle `t` to the tool (centre `p`, radius `r`,
-/// m), or `None` when the sphere does not reach the surface there. `inside`: the tool centre
-/// is known to be under the surface (it was in contact), so a centre behind the face counts.
+/// m), with the triangle's own normal, or `None` when the sphere does not reach the surface
+/// there (a centre behind the face reaches past it by r and its distance).
 fn contact(
     boundary: &Boundary<'_>,
     x: &[Vec3],
@@ -221,7 +213,6 @@ fn contact(
     w: [f32; 3],
     p: Vec3,
     r: f32,
-    settings: &ProxySettings,
 ) -> Option<Contact> {
     let corners = boundary.corners(t, x)?;
     let point = at(corners, w);
@@ -234,34 +225,37 @@ fn contact(
     if depth.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
         return None;
     }
-    let normal = if settings.shading {
-        let tri = boundary.triangles()[t as usize];
-        let shaded = (0..3).fold(Vec3::ZERO, |s, k| {
-            s + vertex_normal(boundary, x, t, tri[k]) * w[k]
-        });
-        let n = unit(shaded);
-        if n == Vec3::ZERO {
-            face
-        } else {
-            n
-        }
-    } else {
-        face
-    };
     Some(Contact {
         triangle: t,
         corners: boundary.triangles()[t as usize],
         weights: w,
         point,
-        normal,
+        normal: face,
         depth,
     })
 }
 
-/// First contact: every triangle the sphere (centre `p`, radius `r`, m) may reach, after a
-/// bounding test (the centroid within `sqrt(2 (R^2 + r^2))` of `p`, `R` the farthest corner
-/// from the centroid: no square root), tested at its closest point; the deepest touch wins,
-/// the tool centre outside the face. `O(B)`.
+/// `c` with its normal shaded when `settings` say so: the vertex normals of its corners,
+/// interpolated by its weights (the face's own where they cancel).
+fn shade(boundary: &Boundary<'_>, x: &[Vec3], c: Contact, settings: &ProxySettings) -> Contact {
+    if settings.faceted {
+        return c;
+    }
+    let shaded = (0..3).fold(Vec3::ZERO, |s, k| {
+        s + vertex_normal(boundary, x, c.triangle, c.corners[k]) * c.weights[k]
+    });
+    let n = unit(shaded);
+    Contact {
+        normal: if n == Vec3::ZERO { c.normal } else { n },
+        ..c
+    }
+}
+
+/// First contact: from the triangle whose first corner is nearest the tool centre `p` (one
+/// distance a triangle, `O(B)`), the walk to the surface point nearest `p`; a contact when
+/// the sphere (radius `r`) reaches the surface there from outside. The walk finds the
+/// nearest point of the surface around that corner, which is the surface's nearest point
+/// wherever the tool is nearer one side of the tissue than the other.
 pub(crate) fn find(
     boundary: &Boundary<'_>,
     x: &[Vec3],
@@ -269,31 +263,23 @@ pub(crate) fn find(
     r: f32,
     settings: &ProxySettings,
 ) -> Option<Contact> {
-    let mut best: Option<Contact> = None;
-    for t in 0..boundary.len() as u16 {
-        let Some(c) = boundary.corners(t, x) else {
+    let mut start: Option<(u16, f32)> = None;
+    for (t, tri) in boundary.triangles().iter().enumerate() {
+        let Some(a) = x.get(tri[0] as usize) else {
             continue;
         };
-        let centroid = (c[0] + c[1] + c[2]) * (1.0 / 3.0);
-        let reach = (c[0] - centroid)
-            .length_squared()
-            .max((c[1] - centroid).length_squared())
-            .max((c[2] - centroid).length_squared());
-        if (p - centroid).length_squared() > 2.0 * (reach + r * r) {
-            continue;
-        }
-        let (w, _) = closest(p, c);
-        let outside = (p - at(c, w)).dot(area(c)) >= 0.0;
-        if !outside {
-            continue;
-        }
-        if let Some(hit) = contact(boundary, x, t, w, p, r, settings) {
-            if best.is_none_or(|b| hit.depth > b.depth) {
-                best = Some(hit);
-            }
+        let d2 = (p - *a).length_squared();
+        if start.is_none_or(|s| d2 < s.1) {
+            start = Some((t as u16, d2));
         }
     }
-    best
+    let (t, w) = walk(boundary, x, start?.0, p)?;
+    let c = contact(boundary, x, t, w, p, r)?;
+    // Entering from outside: the centre in front of the surface.
+    if (p - c.point).dot(c.normal) < 0.0 {
+        return None;
+    }
+    Some(shade(boundary, x, c, settings))
 }
 
 /// Contact kept: from triangle `from`, the walk to the surface point nearest the tool centre
@@ -306,6 +292,14 @@ pub(crate) fn track(
     r: f32,
     settings: &ProxySettings,
 ) -> Option<Contact> {
+    let (t, w) = walk(boundary, x, from, p)?;
+    contact(boundary, x, t, w, p, r).map(|c| shade(boundary, x, c, settings))
+}
+
+/// From triangle `from`, the descent to the surface point nearest `p`: across the edge or
+/// round the vertex the nearest point lies on, while that brings it nearer, at most
+/// [`MAX_WALK`] steps. The triangle and the point's weights in it.
+fn walk(boundary: &Boundary<'_>, x: &[Vec3], from: u16, p: Vec3) -> Option<(u16, [f32; 3])> {
     let nearest = |t: u16| -> Option<([f32; 3], Region, f32)> {
         let c = boundary.corners(t, x)?;
         let (w, region) = closest(p, c);
@@ -338,14 +332,14 @@ pub(crate) fn track(
             None => break,
         }
     }
-    contact(boundary, x, t, w, p, r, settings)
+    Some((t, w))
 }
 
 /// The nodes that share the reaction to contact `c` and their shares, into `out` as
-/// `(node, (share, 0, 0), 0)` (the probe's coupling slots): the corners of the triangles
-/// around the contact triangle's corners within [`PATCH`] of its longest edge from the
-/// contact point, weighted `(1 - d^2 / rho^2)^2` and normalised; up to `G` of them, the
-/// contact triangle's own corners first. At most `3 MAX_VALENCE` triangles visited.
+/// `(node, (share, 0, 0), 0)` (the probe's coupling slots): the contact triangle's corners
+/// and their neighbours on the surface, within [`PATCH`] of its longest edge from the contact
+/// point, weighted `(1 - d^2 / rho^2)^2` and normalised; up to `G` of them, the corners
+/// first. At most `3 MAX_VALENCE` triangles visited.
 pub(crate) fn patch<const G: usize>(
     boundary: &Boundary<'_>,
     x: &[Vec3],
@@ -378,11 +372,13 @@ pub(crate) fn patch<const G: usize>(
         add(v);
     }
     let tris = boundary.triangles();
+    // Around each corner, each triangle adds the node after that corner: every neighbour
+    // of the corner once (an open rim's last one is the rim's own corner, already in).
     for &v in &c.corners {
         around(boundary, c.triangle, v, |u| {
             if let Some(tri) = tris.get(u as usize) {
-                for &i in tri {
-                    add(i);
+                if let Some(k) = corner(*tri, v) {
+                    add(tri[(k + 1) % 3]);
                 }
             }
         });

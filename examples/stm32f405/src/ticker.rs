@@ -14,7 +14,7 @@
 //! instruction-counting plugin (`report.sh`) can count every tick and step exactly.
 
 use crate::cycles;
-use crate::haptic::{self, Haptic};
+use crate::haptic::{self, Haptic, Touch};
 use crate::markers::{count_begin, count_end, count_split};
 use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use cortex_m::peripheral::scb::SystemHandler;
@@ -75,7 +75,7 @@ static PERIODS: AtomicU32 = AtomicU32::new(0);
 static RUNNING: AtomicBool = AtomicBool::new(false);
 
 /// Runs the haptic loop on `mesh` with integrator `method` (an index into
-/// [`haptic::METHODS`]): sets it up, gives PendSV the lowest priority, starts SysTick at
+/// [`haptic::METHODS`]), the probe touching as `touch` says: sets it up, gives PendSV the lowest priority, starts SysTick at
 /// 1 kHz of a `sysclk` Hz core clock, sleeps until the ticks are done, stops SysTick, and
 /// returns what ran and the final state's hash.
 pub fn run(
@@ -84,6 +84,7 @@ pub fn run(
     sysclk: u32,
     mesh: Mesh<'static>,
     method: usize,
+    touch: Touch,
 ) -> Result<(Run, u64), Error> {
     let reload = sysclk / 1000 - 1;
     {
@@ -92,7 +93,7 @@ pub fn run(
         // TICKER.
         #[allow(unsafe_code)]
         let t = unsafe { &mut *core::ptr::addr_of_mut!(TICKER) };
-        t.haptic.set_up(&mesh, method)?;
+        t.haptic.set_up_touching(&mesh, method, touch)?;
         t.mesh = Some(mesh);
         t.run = Run::default();
         t.period = reload + 1;
@@ -124,6 +125,16 @@ pub fn run(
     #[allow(unsafe_code)]
     let t = unsafe { &*core::ptr::addr_of!(TICKER) };
     Ok((t.run, crate::golden::hash(&t.haptic.state)))
+}
+
+/// The haptic scenario's hash under `method` and `touch`, run in the loop's storage with no
+/// timer: for a loop whose ticks do not fit QEMU's instruction budget (see `main`).
+pub fn untimed(method: usize, touch: Touch) -> Result<u64, Error> {
+    // SAFETY: SysTick is stopped and RUNNING is false (only `run` starts them, and it stops
+    // them before it returns): PendSV does not run, nothing else refers to TICKER.
+    #[allow(unsafe_code)]
+    let t = unsafe { &mut *core::ptr::addr_of_mut!(TICKER) };
+    haptic::run_touching(&mut t.haptic, method, touch)
 }
 
 /// The timebase: one period begun.

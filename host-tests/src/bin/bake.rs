@@ -157,8 +157,9 @@ fn main() {
         if reorder { "reordered by reverse Cuthill-McKee" } else { "in file order" },
         pinned_rule(pins),
     );
-    std::fs::write(&out, bake::source(&model, &provenance))
-        .unwrap_or_else(|e| fail(format!("{}: {e}", out.display())));
+    let text = bake::source(&model, &provenance)
+        .unwrap_or_else(|e| fail(format!("the mesh's boundary: {e}")));
+    std::fs::write(&out, text).unwrap_or_else(|e| fail(format!("{}: {e}", out.display())));
     println!(
         "{} nodes, {} springs, {} tetrahedra, {} pinned, {} reoriented on import",
         model.node_count(),
@@ -176,6 +177,6 @@ fn main() {
     );
     println!("host position Verlet step: {:.2} us in file order, {:.2} us after reordering (median of 5 x 500 steps)", step_time(&before) * 1e6, step_time(&model) * 1e6);
     let b = bake::table_bytes(&model);
-    println!("flash: positions {} B, masses {} B, inverse masses {} B, springs {} B, tetrahedra {} B; {} B in all", b[0], b[1], b[2], b[3], b[4], b.iter().sum::<usize>());
+    println!("flash: positions {} B, masses {} B, inverse masses {} B, springs {} B, tetrahedra {} B, boundary {} B; {} B in all", b[0], b[1], b[2], b[3], b[4], b[5], b.iter().sum::<usize>());
     println!("wrote {}", out.display());
 }

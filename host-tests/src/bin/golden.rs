@@ -40,9 +40,11 @@ fn main() {
         println!("hash contact {name} {h:016x}");
     }
     let mut h: Box<Haptic> = Box::default();
-    for (k, name) in haptic::METHODS.iter().enumerate() {
-        let hash = haptic::run(&mut h, k).expect("haptic scenario failed");
-        println!("hash haptic {name} {hash:016x}");
+    for (scenario, touch) in haptic::TOUCHES {
+        for (k, name) in haptic::METHODS.iter().enumerate() {
+            let hash = haptic::run_touching(&mut h, k, touch).expect("haptic scenario failed");
+            println!("hash {scenario} {name} {hash:016x}");
+        }
     }
     let mut fx: Box<FixedScenario> = Box::default();
     for (name, method) in fixed_golden::METHODS {
