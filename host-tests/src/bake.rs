@@ -84,9 +84,11 @@ pub fn table_bytes(m: &BakeModel) -> [usize; 6] {
     ]
 }
 
-/// The boundary of `m`'s tetrahedra (`contact::BoundaryBuffer::from_tetrahedra`): its
-/// triangles, wound outward, and their neighbours.
-pub fn boundary(m: &BakeModel) -> Result<(Vec<[u16; 3]>, Vec<[u16; 3]>), springmesh::Error> {
+/// Boundary triangles (node indices wound outward) and their neighbours across their edges.
+pub type Triangles = (Vec<[u16; 3]>, Vec<[u16; 3]>);
+
+/// The boundary of `m`'s tetrahedra (`contact::BoundaryBuffer::from_tetrahedra`).
+pub fn boundary(m: &BakeModel) -> Result<Triangles, springmesh::Error> {
     let nodes: Vec<[f32; 3]> = m.rest_positions().iter().map(|p| [p.x, p.y, p.z]).collect();
     let tets: Vec<[u16; 4]> = m.tetrahedra().iter().map(|t| t.nodes()).collect();
     let mut out: Box<springmesh::contact::BoundaryBuffer<16_384>> = Box::default();
