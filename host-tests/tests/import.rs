@@ -584,3 +584,23 @@ fn import_baked_tables_are_refused_when_wrong() {
     );
     assert_eq!(buffer.node_count(), 0);
 }
+
+/// The baked lobe's boundary is lent by its mesh: closed, wound outward, one neighbour an
+/// edge, as many triangles as the file says.
+#[test]
+fn import_baked_boundary_is_closed_and_outward() {
+    let mesh = baked::MESH.mesh().unwrap();
+    let boundary = springmesh::contact::Boundary::new(
+        &baked::BOUNDARY,
+        &baked::BOUNDARY_NEIGHBOURS,
+        &mesh,
+    )
+    .unwrap();
+    assert_eq!(boundary.len(), baked::TRIANGLES);
+    // A closed surface of triangles: Euler's V - E + F = 2 for a sphere-like lobe.
+    let mut nodes: Vec<u16> = baked::BOUNDARY.iter().flatten().copied().collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    let (v, f) = (nodes.len() as i64, baked::TRIANGLES as i64);
+    assert_eq!(v - 3 * f / 2 + f, 2, "{v} boundary nodes, {f} triangles");
+}
