@@ -590,12 +590,9 @@ fn import_baked_tables_are_refused_when_wrong() {
 #[test]
 fn import_baked_boundary_is_closed_and_outward() {
     let mesh = baked::MESH.mesh().unwrap();
-    let boundary = springmesh::contact::Boundary::new(
-        &baked::BOUNDARY,
-        &baked::BOUNDARY_NEIGHBOURS,
-        &mesh,
-    )
-    .unwrap();
+    let boundary =
+        springmesh::contact::Boundary::new(&baked::BOUNDARY, &baked::BOUNDARY_NEIGHBOURS, &mesh)
+            .unwrap();
     assert_eq!(boundary.len(), baked::TRIANGLES);
     // A closed surface of triangles: Euler's V - E + F = 2 for a sphere-like lobe.
     let mut nodes: Vec<u16> = baked::BOUNDARY.iter().flatten().copied().collect();

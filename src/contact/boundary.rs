@@ -83,7 +83,10 @@ impl<'a> Boundary<'a> {
             if tri.iter().any(|&i| i as usize >= x.len()) {
                 return Err(Error::IndexOutOfRange);
             }
-            let [a, b, c] = tri.map(|i| x[i as usize] - origin);
+            let corner = |k: usize| x.get(tri[k] as usize).map(|&p| p - origin);
+            let (Some(a), Some(b), Some(c)) = (corner(0), corner(1), corner(2)) else {
+                return Err(Error::IndexOutOfRange);
+            };
             let area = (b - a).cross(c - a);
             if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || area.length() == 0.0 {
                 return Err(Error::DegenerateTriangle);
@@ -103,7 +106,7 @@ impl<'a> Boundary<'a> {
                 let other = triangles.get(u as usize).ok_or(Error::IndexOutOfRange)?;
                 let (i, j) = (tri[e], tri[(e + 1) % 3]);
                 let back = (0..3).find(|&f| other[f] == j && other[(f + 1) % 3] == i);
-                match back.map(|f| neighbours[u as usize][f]) {
+                match back.and_then(|f| neighbours.get(u as usize).map(|n| n[f])) {
                     Some(v) if v as usize == t => {}
                     Some(NO_NEIGHBOUR) if solid => return Err(Error::OpenBoundary),
                     _ => return Err(Error::MisorientedBoundary),

@@ -145,7 +145,16 @@ fn unit(v: Vec3) -> Vec3 {
 
 /// The corner of `tri` that is node `v`.
 fn corner(tri: [u16; 3], v: u16) -> Option<usize> {
-    tri.iter().position(|&i| i == v)
+    // Constants, not a search, so that every index taken from it is seen to be below 3.
+    if tri[0] == v {
+        Some(0)
+    } else if tri[1] == v {
+        Some(1)
+    } else if tri[2] == v {
+        Some(2)
+    } else {
+        None
+    }
 }
 
 /// Calls `visit` for the triangles around node `v` (a corner of `t`), `t` first: forward
@@ -158,10 +167,14 @@ fn around(boundary: &Boundary<'_>, t: u16, v: u16, mut visit: impl FnMut(u16)) {
     let mut cur = t;
     let mut open = false;
     while seen < MAX_VALENCE {
-        let Some(k) = tris.get(cur as usize).and_then(|&tri| corner(tri, v)) else {
+        let Some((k, across)) = tris
+            .get(cur as usize)
+            .and_then(|&tri| corner(tri, v))
+            .zip(across.get(cur as usize))
+        else {
             return;
         };
-        let next = across[cur as usize][k];
+        let next = across[k];
         if next == t {
             return;
         }
@@ -178,10 +191,14 @@ fn around(boundary: &Boundary<'_>, t: u16, v: u16, mut visit: impl FnMut(u16)) {
     }
     cur = t;
     while seen < MAX_VALENCE {
-        let Some(k) = tris.get(cur as usize).and_then(|&tri| corner(tri, v)) else {
+        let Some((k, across)) = tris
+            .get(cur as usize)
+            .and_then(|&tri| corner(tri, v))
+            .zip(across.get(cur as usize))
+        else {
             return;
         };
-        let prev = across[cur as usize][(k + 2) % 3];
+        let prev = across[(k + 2) % 3];
         if prev == NO_NEIGHBOUR || prev == t {
             return;
         }
@@ -227,7 +244,7 @@ fn contact(
     }
     Some(Contact {
         triangle: t,
-        corners: boundary.triangles()[t as usize],
+        corners: *boundary.triangles().get(t as usize)?,
         weights: w,
         point,
         normal: face,
@@ -308,7 +325,12 @@ fn walk(boundary: &Boundary<'_>, x: &[Vec3], from: u16, p: Vec3) -> Option<(u16,
     let mut t = from;
     let (mut w, mut region, mut d2) = nearest(t)?;
     for _ in 0..MAX_WALK {
-        let tri = boundary.triangles()[t as usize];
+        let (Some(&tri), Some(&across)) = (
+            boundary.triangles().get(t as usize),
+            boundary.neighbours().get(t as usize),
+        ) else {
+            break;
+        };
         let mut better: Option<(u16, [f32; 3], Region, f32)> = None;
         let mut consider = |u: u16| {
             if u == t || u == NO_NEIGHBOUR {
@@ -322,8 +344,12 @@ fn walk(boundary: &Boundary<'_>, x: &[Vec3], from: u16, p: Vec3) -> Option<(u16,
         };
         match region {
             Region::Face => break,
-            Region::Edge(e) => consider(boundary.neighbours()[t as usize][e]),
-            Region::Vertex(k) => around(boundary, t, tri[k], &mut consider),
+            Region::Edge(e) => consider(across.get(e).copied().unwrap_or(NO_NEIGHBOUR)),
+            Region::Vertex(k) => {
+                if let Some(&v) = tri.get(k) {
+                    around(boundary, t, v, &mut consider);
+                }
+            }
         }
         match better {
             Some((u, wu, ru, du)) => {

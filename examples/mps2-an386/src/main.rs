@@ -480,6 +480,30 @@ fn stack_report(
     let (r, used) = stack::measure(|| probe.tick(&mesh, &lobe.state, press(at, 0)));
     failures += r.is_err() as u32;
     say!("stack probe tick lobe {} bytes", used);
+    // Surface contact on the lobe's baked boundary: the tool touches it, then presses in.
+    match springmesh::contact::Boundary::new(
+        &golden::lobe::BOUNDARY,
+        &golden::lobe::BOUNDARY_NEIGHBOURS,
+        &mesh,
+    ) {
+        Ok(boundary) => {
+            probe.release();
+            let top = mesh
+                .rest_positions()
+                .iter()
+                .fold(Vec3::ZERO, |t, p| if p.z > t.z { *p } else { t });
+            let (r, used) = stack::measure(|| {
+                let above = Tool::new(top + Vec3::new(0.0, 0.0, 0.0029), 0.003);
+                let inside = Tool::new(top + Vec3::new(0.0, 0.0, 0.002), 0.003);
+                probe
+                    .surface_tick(&mesh, &boundary, &lobe.state, above)
+                    .and_then(|_| probe.surface_tick(&mesh, &boundary, &lobe.state, inside))
+            });
+            failures += (r.is_err() || probe.contact().is_none()) as u32;
+            say!("stack probe surface tick lobe {} bytes", used);
+        }
+        Err(_) => failures += 1,
+    }
     failures
 }
 

@@ -18,8 +18,11 @@ use springmesh::{
     ExplicitEuler, Integrator, Loads, PositionVerlet, SemiImplicitEuler, State, Vec3,
 };
 
+// The size build steps the mesh alone: the boundary tables it does not link are the baker's
+// too.
 #[cfg(feature = "lobe")]
 #[path = "../../../../host-tests/data/lobe_baked.rs"]
+#[allow(dead_code)]
 mod lobe;
 #[cfg(not(feature = "lobe"))]
 #[path = "../timing_mesh.rs"]
