@@ -151,6 +151,13 @@ fn proxy_slow_presses_feel_the_surface_everywhere_on_the_top() {
     }
     let highest = results.iter().map(|r| r.3.at4).fold(0.0, f64::max);
     println!(
+        "proxy memory: Probe<16> {} B, of which its contact {} B and its settings {} B; the boundary 12 B a triangle ({} for the coarse lobe)",
+        std::mem::size_of::<springmesh::Probe<16>>(),
+        std::mem::size_of::<Option<springmesh::contact::Contact>>(),
+        std::mem::size_of::<springmesh::contact::ProxySettings>(),
+        lobe.boundary().len(),
+    );
+    println!(
         "proxy presses: {} points ({} grid, {} on the top triangles); first force within {:.4} mm of the settled surface; at 4 mm {:.4} N mean, {:.4} to {:.4} N ({:.2} to {:.2} of the mean), within {:.1}% of the static f64 solve",
         results.len(),
         grid().len(),
@@ -385,4 +392,36 @@ fn proxy_the_fine_lobe_feels_its_surface_too() {
         sum_f / n,
         sum_c / n
     );
+}
+
+/// A slow 6 mm press (5 mm/s) at the top with the proxy: its force-depth curve is within 15%
+/// of the static f64 solve of the same mesh under the same contact, from 1 mm to 6 mm
+/// (`cargo run --release -p springmesh-host-tests --example proxy_press` draws both).
+#[test]
+fn proxy_force_depth_follows_the_static_solve() {
+    let lobe = Lobe::new();
+    let at = (0.0, 0.0);
+    let (surface, _) = lobe.height(lobe.settled.positions(), at).unwrap();
+    let samples = press(&lobe, at, surface + 5e-4, surface - 6e-3, 5e-3);
+    let mut worst = 0.0f64;
+    for mm in 1..=6 {
+        let depth = mm as f64 * 1e-3;
+        let s = samples
+            .iter()
+            .min_by(|a, b| {
+                (a.bottom - (surface - depth))
+                    .abs()
+                    .total_cmp(&(b.bottom - (surface - depth)).abs())
+            })
+            .unwrap();
+        let reference = static_press(&lobe, at, surface - depth).unwrap();
+        let off = (s.force.length() as f64 / reference - 1.0).abs();
+        worst = worst.max(off);
+        assert!(
+            off <= 0.15,
+            "{mm} mm: {:.4} N, the static solve {reference:.4} N",
+            s.force.length()
+        );
+    }
+    println!("proxy force-depth at the top: within {:.1}% of the static f64 solve from 1 to 6 mm", worst * 100.0);
 }
