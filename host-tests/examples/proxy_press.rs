@@ -28,7 +28,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .into_iter()
         .enumerate()
     {
-        let (surface, _) = lobe.height(lobe.settled.positions(), at).ok_or("off the lobe")?;
+        let (surface, _) = lobe
+            .height(lobe.settled.positions(), at)
+            .ok_or("off the lobe")?;
         let depth = |bottom: f64| (surface - bottom) * 1e3;
         let proxy: Vec<(f64, f64)> = press(&lobe, at, surface + 5e-4, surface - 6e-3, 5e-3)
             .iter()

@@ -423,5 +423,8 @@ fn proxy_force_depth_follows_the_static_solve() {
             s.force.length()
         );
     }
-    println!("proxy force-depth at the top: within {:.1}% of the static f64 solve from 1 to 6 mm", worst * 100.0);
+    println!(
+        "proxy force-depth at the top: within {:.1}% of the static f64 solve from 1 to 6 mm",
+        worst * 100.0
+    );
 }

@@ -314,7 +314,7 @@ fn call(
     integ: &mut springmesh_host_tests::golden::Suite<64, 256>,
 ) -> Result<(), Error> {
     let n = m.node_count();
-    match g.below(28) {
+    match g.below(29) {
         0 => m.add_node(g.v(), g.pos()).map(|_| ()),
         1 => {
             let (i, j) = (g.node(n), g.node(n));
@@ -474,6 +474,7 @@ fn call(
         24 => fixed_near_its_ranges(g, m),
         25 => bound_at_a_material_corner(g),
         26 => clip_at_a_magnitude(g, m, probe),
+        27 => touch_a_surface(g, probe),
         _ => {
             if g.below(8) == 0 {
                 m.clear();
@@ -620,6 +621,43 @@ fn bound_at_a_material_corner(g: &mut Gen) -> Result<(), Error> {
     Ok(())
 }
 
+/// Surface contact on a small box with tools from the odd values, probe settings from the
+/// edges: every tick is refused with the probe at zero force, or balanced and within the limit.
+fn touch_a_surface(g: &mut Gen, probe: &mut springmesh::Probe<4>) -> Result<(), Error> {
+    use springmesh::mesh::TetSource;
+    let b = TetBox::new(
+        [2, 1, 1],
+        [0.01, 1e-3, 1.0][g.below(3) as usize],
+        Split::Six,
+    );
+    let mut m: Box<Model<12, 64, 16>> = Box::default();
+    b.build(&Material::LIVER, &mut *m.edit())?;
+    let mut surface: Box<springmesh::contact::BoundaryBuffer<32>> = Box::default();
+    b.boundary(&mut *surface)?;
+    let mesh = m.mesh();
+    let boundary = surface.boundary(&mesh)?;
+    let settings = springmesh::ProbeSettings::new(g.pos(), 0.0, g.extreme(), g.extreme(), 1e-3);
+    let mut scratch = m.state().clone();
+    probe.configure(settings, &mesh, &mut scratch)?;
+    let corner = mesh.rest_positions()[g.below(12) as usize];
+    for _ in 0..4 {
+        let position = if g.below(3) == 0 {
+            g.v()
+        } else {
+            corner + Vec3::new(g.f(), g.f(), g.f()) * 1e-3
+        };
+        let tool = springmesh::Tool::new(position, g.pos());
+        match probe.surface_tick(&mesh, &boundary, m.state(), tool) {
+            Ok(f) => check_probe(probe, f),
+            Err(_) => {
+                assert_eq!(probe.force(), Vec3::ZERO);
+                assert!(probe.mesh_forces().all(|(_, f)| f == Vec3::ZERO));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The limiter at every magnitude: a probe on the model's mesh, stiff as it may be, its tool
 /// 10^-6 to 10^30 m from a node, in contact or grasping; every tick checked as in
 /// `check_probe`.
@@ -673,7 +711,7 @@ fn clip_at_a_magnitude(
 /// state a step hands on with `Ok` is finite, and so is every probe force, within its limit
 /// and balanced by the mesh forces (checked in `call`). Beside the model's own calls: the
 /// fixed-point kernel near its ranges, the limiter at every magnitude, probe settings at
-/// their extremes and safe steps at the corners of the material ranges.
+/// their extremes, safe steps at the corners of the material ranges, and surface contact.
 #[test]
 fn reliability_campaign() {
     let total: u64 = std::env::var("SPRINGMESH_CAMPAIGN")
