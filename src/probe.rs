@@ -52,8 +52,14 @@
 //! the device rate, for the cost of the coupled nodes alone. With the mesh at 1 kHz and the
 //! device at 4 kHz, three fast ticks follow each tick.
 //!
+//! Surface contact ([`Probe::surface_tick`], [`contact`](crate::contact)) couples the tool to
+//! the organ's surface through a proxy on its boundary triangles instead of to the nodes
+//! inside the sphere: the contact of a haptic loop on a coarse mesh, whose nodes a tool falls
+//! between.
+//!
 //! Work per tick: contact scans every node once (a fixed loop over the model's nodes); grasp
-//! visits only its `G` slots. No loop depends on the state beyond these caps.
+//! visits only its `G` slots; surface contact the bounds of [`contact::proxy`](crate::contact::proxy).
+//! No loop depends on the state beyond these caps.
 
 use crate::contact::boundary::Boundary;
 use crate::contact::proxy::{self, Contact, ProxySettings};

@@ -2,12 +2,19 @@
 //! finger-proxy): the point of the deformed surface the tool presses on, kept on the surface
 //! while the tool is inside it.
 //!
-//! Out of contact, a scan of every boundary triangle finds one the tool's sphere touches from
-//! outside (a bounding test first, then the closest point): `O(B)`. In contact, a walk from
-//! the last contact triangle finds the surface point nearest the tool centre, across edges and
-//! around vertices, at most [`MAX_WALK`] steps of at most [`MAX_VALENCE`] triangles each: the
-//! proxy slides over the surface and never jumps through the tissue, and the work is bounded
-//! whatever the mesh. The contact ends when the sphere no longer reaches the surface.
+//! Out of contact, a scan of the boundary's triangles (one distance each, `O(B)`) finds the
+//! one whose first corner is nearest the tool centre, and a walk from it the surface point
+//! nearest the tool; a contact when the sphere reaches it from outside. In contact, the same
+//! walk from the last contact triangle, across edges and around vertices, at most
+//! [`MAX_WALK`] steps of at most [`MAX_VALENCE`] triangles each: the proxy slides over the
+//! surface and never jumps through the tissue, and the work is bounded whatever the mesh. The
+//! contact ends when the sphere no longer reaches the surface.
+//!
+//! The worst case a tick, out of contact: `B` distances, then a walk (`MAX_WALK x
+//! MAX_VALENCE` closest points), the shading (`3 MAX_VALENCE` face normals) and the reaction's
+//! patch (`3 MAX_VALENCE` triangles); in contact, the same less the `B` distances. On the
+//! Cortex-M4F the coarse lobe's worst tick (196 triangles) is 17,820 instructions, on the tick
+//! of first contact (`examples/stm32f405/report.sh`).
 //!
 //! Force shading (Morgenbesser & Srinivasan 1996): the force's direction is the normal
 //! interpolated from the contact triangle's vertex normals (each the area-weighted sum of the
