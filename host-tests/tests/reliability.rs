@@ -639,6 +639,9 @@ fn touch_a_surface(g: &mut Gen, probe: &mut springmesh::Probe<4>) -> Result<(), 
     let settings = springmesh::ProbeSettings::new(g.pos(), 0.0, g.extreme(), g.extreme(), 1e-3);
     let mut scratch = m.state().clone();
     probe.configure(settings, &mesh, &mut scratch)?;
+    probe.set_proxy(springmesh::contact::ProxySettings {
+        faceted: g.below(2) == 0,
+    });
     let corner = mesh.rest_positions()[g.below(12) as usize];
     for _ in 0..4 {
         let position = if g.below(3) == 0 {
