@@ -177,8 +177,8 @@ pub struct Probe<const G: usize> {
     carrying: bool,
     /// How surface contact renders ([`Probe::set_proxy`]).
     proxy_settings: ProxySettings,
-    /// The surface contact of the last [`surface_tick`](Probe::surface_tick): its triangle's
-    /// corners are the coupled nodes, in order.
+    /// The surface contact of the last [`surface_tick`](Probe::surface_tick); the coupled
+    /// nodes are its reaction's patch.
     contact: Option<Contact>,
 }
 
@@ -226,9 +226,10 @@ impl<const G: usize> Probe<G> {
     }
 
     /// Checks `settings` for `mesh` and, if they pass, takes them and lets go of any nodes
-    /// coupled. Refused, with the probe unchanged: a limit or the stiffness <= 0 or
-    /// non-finite, a limit outside [`LIMIT_RANGE`], damping < 0, a step out of range, or a coupling too stiff for `dt` on this
-    /// mesh (`Error::OutOfRange(Param::Stiffness)`, see
+    /// coupled (the proxy settings are kept). Refused, with the probe unchanged: a limit or
+    /// the stiffness <= 0 or non-finite, a limit outside [`LIMIT_RANGE`], damping < 0, a step
+    /// out of range, or a coupling too stiff for `dt` on this mesh
+    /// (`Error::OutOfRange(Param::Stiffness)`, see
     /// [`max_coupling_stiffness`](crate::stability::max_coupling_stiffness), which uses the
     /// force buffer of `scratch`, a state of this mesh, and its spring directions).
     pub fn configure<const N: usize>(
@@ -332,8 +333,8 @@ impl<const G: usize> Probe<G> {
     /// a mesh step: the device gets the coupling `k d + c v` along the surface normal, for a
     /// depth `d` (m) by which the tool's sphere reaches past the deformed surface and the
     /// speed `v` (m/s) at which it closes on it, limited as [`tick`](Self::tick)'s is; the
-    /// mesh gets its opposite on the contact triangle's corners by barycentric weights, so
-    /// the two sum to zero. The contact point stays on the surface while the tool is inside,
+    /// mesh gets its opposite, shared by the nodes around the contact point
+    /// ([`PATCH`](crate::contact::proxy::PATCH)), so the two sum to zero. The contact point stays on the surface while the tool is inside,
     /// wherever the nodes are. Out of contact the boundary is scanned (`O(B)`); in contact a
     /// walk of at most [`MAX_WALK`](crate::contact::proxy::MAX_WALK) steps follows the tool.
     /// A tool that starts inside the tissue does not touch it. In grasp mode, as `tick`.
