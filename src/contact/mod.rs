@@ -11,8 +11,8 @@
 //!   triangles keeps the surface point nearest the tool, a fixed number of steps at most, and
 //!   the normal there is shaded from the vertex normals;
 //! - [`Probe::surface_tick`](crate::Probe::surface_tick) turns that contact into the device
-//!   force, limited as every probe force is, and hands its opposite to the contact
-//!   triangle's three vertices by barycentric weights.
+//!   force, limited as every probe force is, and hands its opposite to the nodes around the
+//!   contact point (the reaction's patch, [`proxy::PATCH`]), so that the two sum to zero.
 
 pub mod boundary;
 pub mod proxy;
