@@ -24,6 +24,16 @@ pub mod table;
 
 use springmesh::{Model, Vec3};
 
+/// The command line parsed as `T` says, the way every program here reads it: `--help` and
+/// `--version` print and exit 0; a bad argument prints clap's message and exits 1.
+pub fn parse_args<T: clap::Parser>() -> T {
+    T::try_parse().unwrap_or_else(|e| {
+        let code = if e.use_stderr() { 1 } else { 0 };
+        let _ = e.print();
+        std::process::exit(code)
+    })
+}
+
 /// Every bit of a model's observable state, for "left the model as it was" checks.
 pub fn snapshot<const N: usize, const S: usize, const T: usize>(m: &Model<N, S, T>) -> Vec<u32> {
     let mut out = Vec::new();

@@ -57,13 +57,14 @@ fn parse_material(s: &str) -> Result<Material, String> {
         "liver" => Ok(Material::LIVER),
         "gallbladder" => Ok(Material::GALLBLADDER),
         other => {
+            let want = "a preset (liver, gallbladder) or E,RHO (Pa, kg/m^3)";
             let v: Vec<f32> = other
                 .split(',')
                 .map(|x| x.trim().parse::<f32>())
                 .collect::<Result<_, _>>()
-                .map_err(|e| format!("{other:?}: {e}"))?;
+                .map_err(|_| format!("{other:?} is not {want}"))?;
             let [e, rho] = v[..] else {
-                return Err(format!("{other:?}: want liver, gallbladder or E,RHO"));
+                return Err(format!("{other:?} is not {want}"));
             };
             let m = Material {
                 youngs_modulus: e,
@@ -81,21 +82,21 @@ fn fail(what: impl std::fmt::Display) -> ! {
     std::process::exit(1)
 }
 
-/// Median wall time (s) of one position Verlet step over 5 runs of 500 steps.
-fn step_time(m: &bake::BakeModel) -> f64 {
-    let mut times: Vec<f64> = (0..5)
-        .map(|_| {
-            let mut w = Box::new(m.clone());
-            let dt = 0.5 * w.safe_step(&PositionVerlet).unwrap();
-            let t = Instant::now();
-            for _ in 0..500 {
-                w.step(&mut PositionVerlet, dt).unwrap();
-            }
-            t.elapsed().as_secs_f64() / 500.0
-        })
-        .collect();
+/// Median wall time (s) of one position Verlet step over 5 runs of 500 steps; `None` when
+/// the mesh has no safe step or a step fails (it is then not timed).
+fn step_time(m: &bake::BakeModel) -> Option<f64> {
+    let mut times = Vec::new();
+    for _ in 0..5 {
+        let mut w = Box::new(m.clone());
+        let dt = 0.5 * w.safe_step(&PositionVerlet)?;
+        let t = Instant::now();
+        for _ in 0..500 {
+            w.step(&mut PositionVerlet, dt).ok()?;
+        }
+        times.push(t.elapsed().as_secs_f64() / 500.0);
+    }
     times.sort_by(f64::total_cmp);
-    times[2]
+    times.get(2).copied()
 }
 
 /// The pin rule as the provenance line states it: `x < X m`, `z < Z m` or both.
@@ -110,7 +111,7 @@ fn pinned_rule(p: bake::Pins) -> String {
 
 fn main() {
     let raw: Vec<String> = std::env::args().skip(1).collect();
-    let args = Args::parse();
+    let args: Args = springmesh_host_tests::parse_args();
     let material = match args.poissons_ratio {
         Some(nu) => args.material.with_poissons_ratio(nu).with_volume_term(),
         None => args.material,
@@ -159,7 +160,14 @@ fn main() {
     );
     let text = bake::source(&model, &provenance)
         .unwrap_or_else(|e| fail(format!("the mesh's boundary: {e}")));
-    std::fs::write(&out, text).unwrap_or_else(|e| fail(format!("{}: {e}", out.display())));
+    // Written beside it and renamed: a failed write leaves no half file behind.
+    let part = out.with_extension("rs.part");
+    std::fs::write(&part, text)
+        .and_then(|()| std::fs::rename(&part, &out))
+        .unwrap_or_else(|e| {
+            let _ = std::fs::remove_file(&part);
+            fail(format!("{}: {e}", out.display()))
+        });
     println!(
         "{} nodes, {} springs, {} tetrahedra, {} pinned, {} reoriented on import",
         model.node_count(),
@@ -175,7 +183,10 @@ fn main() {
         import::bandwidth(&mesh),
         import::bandwidth(&reordered)
     );
-    println!("host position Verlet step: {:.2} us in file order, {:.2} us after reordering (median of 5 x 500 steps)", step_time(&before) * 1e6, step_time(&model) * 1e6);
+    match (step_time(&before), step_time(&model)) {
+        (Some(a), Some(b)) => println!("host position Verlet step: {:.2} us in file order, {:.2} us after reordering (median of 5 x 500 steps)", a * 1e6, b * 1e6),
+        _ => println!("host position Verlet step: not timed (the mesh has no safe step)"),
+    }
     let b = bake::table_bytes(&model);
     println!("flash: positions {} B, masses {} B, inverse masses {} B, springs {} B, tetrahedra {} B, boundary {} B; {} B in all", b[0], b[1], b[2], b[3], b[4], b[5], b.iter().sum::<usize>());
     println!("wrote {}", out.display());

@@ -25,14 +25,20 @@ fn number(path: &Path, a: &str, b: &str) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
+/// Turns the criterion results of `cargo bench --bench step` into the README's table.
+#[derive(clap::Parser)]
+struct Args {}
+
 fn main() {
+    let Args {} = springmesh_host_tests::parse_args();
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/criterion/step");
     let mut sizes: Vec<u64> = fs::read_dir(root.join(INTEGRATORS[0]))
         .unwrap_or_else(|_| {
-            panic!(
-                "no results under {}: run cargo bench --bench step",
+            eprintln!(
+                "bench_table: no criterion results under {}: run cargo bench --bench step first",
                 root.display()
-            )
+            );
+            std::process::exit(1)
         })
         .filter_map(|e| e.ok()?.file_name().to_str()?.parse().ok())
         .collect();

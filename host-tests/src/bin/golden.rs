@@ -10,7 +10,12 @@ use springmesh_host_tests::golden::{
 };
 use springmesh_host_tests::haptic::{self, Haptic};
 
+/// Prints the golden hashes of every scenario and integrator, as host-tests/golden/hashes.txt holds them.
+#[derive(clap::Parser)]
+struct Args {}
+
 fn main() {
+    let Args {} = springmesh_host_tests::parse_args();
     let mut sq: Box<SquareScenario> = Box::default();
     let mut te: Box<TetScenario> = Box::default();
     let mut lobe: Box<LobeScenario> = Box::default();

@@ -4,7 +4,6 @@
 //! `cargo run --release -p springmesh-host-tests --bin reproduce [-- --out DIR]`
 //! (default `out/reproduce` under the folder it runs in).
 
-use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use springmesh::{ImplicitEuler, NewtonSettings, Termination, Vec3};
 use springmesh_host_tests::experiments::{self, Method};
@@ -21,7 +20,7 @@ const COLORS: [&str; 7] = [
 
 /// Reproduces the paper's tables 2.2.1 to 2.2.3 and figures with the kernel, and writes a
 /// report marking each of its claims held or not held.
-#[derive(Parser)]
+#[derive(clap::Parser)]
 #[command(version)]
 struct Args {
     /// Folder for the tables, figures and report (created if missing).
@@ -111,8 +110,11 @@ fn mesh_figure(title: &str, m: &experiments::Sheet, exaggerate: f64, max_mm: f64
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let started = Instant::now();
-    let out = Args::parse().out;
-    std::fs::create_dir_all(&out)?;
+    let out = springmesh_host_tests::parse_args::<Args>().out;
+    if let Err(e) = std::fs::create_dir_all(&out) {
+        eprintln!("reproduce: {}: {e} (--out names a folder)", out.display());
+        std::process::exit(1);
+    }
     let seed_time = reference::computation_time()?;
     let seed_step = reference::time_step()?;
     let seed_error = reference::deformation_error()?;

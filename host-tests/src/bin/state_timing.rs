@@ -69,7 +69,12 @@ fn times(
     best
 }
 
+/// Times implicit Euler and position Verlet on a liver block at rest, sagging and crushed, with IEEE subnormals and with flush-to-zero.
+#[derive(clap::Parser)]
+struct Args {}
+
 fn main() {
+    let Args {} = springmesh_host_tests::parse_args();
     let states = [block(0), block(1), block(2)];
     let settings = NewtonSettings {
         newton_iterations: 2,
