@@ -34,6 +34,21 @@ pub fn parse_args<T: clap::Parser>() -> T {
     })
 }
 
+/// How far a probe's device force `device` (N) and its mesh forces are from summing to zero:
+/// the largest of `|device + sum of mesh forces|` over the axes (N), and the device force's
+/// magnitude (N) to measure it against, both in f64.
+pub fn imbalance<const G: usize>(probe: &springmesh::Probe<G>, device: Vec3) -> (f64, f64) {
+    let mut sum = [device.x as f64, device.y as f64, device.z as f64];
+    for (_, f) in probe.mesh_forces() {
+        sum[0] += f.x as f64;
+        sum[1] += f.y as f64;
+        sum[2] += f.z as f64;
+    }
+    let worst = sum.iter().fold(0.0f64, |a, s| a.max(s.abs()));
+    let d = [device.x, device.y, device.z].map(f64::from);
+    (worst, (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt())
+}
+
 /// Every bit of a model's observable state, for "left the model as it was" checks.
 pub fn snapshot<const N: usize, const S: usize, const T: usize>(m: &Model<N, S, T>) -> Vec<u32> {
     let mut out = Vec::new();

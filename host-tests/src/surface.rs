@@ -112,7 +112,7 @@ impl<const M: usize> Lobe<M> {
     /// triangle there; `None` off the lobe.
     pub fn height(&self, positions: &[Vec3], at: (f64, f64)) -> Option<(f64, u16)> {
         let mut best: Option<(f64, u16)> = None;
-        for (t, tri) in self.surface_triangles().iter().enumerate() {
+        for (t, tri) in self.boundary().triangles().iter().enumerate() {
             let [a, b, c] = tri.map(|i| positions[i as usize]);
             let p = [a, b, c].map(|v| [v.x as f64, v.y as f64, v.z as f64]);
             let d = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1])
@@ -135,10 +135,6 @@ impl<const M: usize> Lobe<M> {
             }
         }
         best
-    }
-
-    fn surface_triangles(&self) -> Vec<[u16; 3]> {
-        self.boundary().triangles().to_vec()
     }
 }
 

@@ -190,13 +190,7 @@ fn proxy_forces_balance_and_bad_tools_are_refused() {
         let f = probe
             .surface_tick(&lobe.mesh, &boundary, &state, tool)
             .unwrap();
-        let mut sum = [f.x as f64, f.y as f64, f.z as f64];
-        for (_, m) in probe.mesh_forces() {
-            sum[0] += m.x as f64;
-            sum[1] += m.y as f64;
-            sum[2] += m.z as f64;
-        }
-        let worst = sum.iter().fold(0.0f64, |a, s| a.max(s.abs()));
+        let (worst, _) = springmesh_host_tests::imbalance(&probe, f);
         assert!(
             worst <= 1e-6 * f.length() as f64 + 1e-12,
             "tick {k}: {worst:e} N"

@@ -973,18 +973,9 @@ fn reliability_fixed_spring_loop_reports_overflow_instead_of_panicking() {
     assert_eq!(got, Err(Error::Overflow { node: 1 }));
 }
 
-/// The largest of `|device + sum of mesh forces|` over the axes, and the device force's
-/// magnitude it is measured against (both in f64, then rounded).
+/// `springmesh_host_tests::imbalance`, rounded to f32 as these checks compare.
 fn imbalance<const G: usize>(probe: &springmesh::Probe<G>, device: Vec3) -> (f32, f32) {
-    let mut sum = [device.x as f64, device.y as f64, device.z as f64];
-    for (_, f) in probe.mesh_forces() {
-        sum[0] += f.x as f64;
-        sum[1] += f.y as f64;
-        sum[2] += f.z as f64;
-    }
-    let worst = sum.iter().fold(0.0f64, |a, s| a.max(s.abs()));
-    let d = [device.x, device.y, device.z].map(f64::from);
-    let length = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    let (worst, length) = springmesh_host_tests::imbalance(probe, device);
     (worst as f32, length as f32)
 }
 

@@ -21,9 +21,6 @@ pub const NO_NEIGHBOUR: u16 = u16::MAX;
 pub struct Boundary<'a> {
     triangles: &'a [[u16; 3]],
     neighbours: &'a [[u16; 3]],
-    /// 1.5 times the longest edge at rest (m): how far a triangle's points may lie from its
-    /// first corner while no edge has stretched past 1.5 times that, for the contact search.
-    reach: f32,
 }
 
 impl<'a> Boundary<'a> {
@@ -78,7 +75,6 @@ impl<'a> Boundary<'a> {
             .copied()
             .unwrap_or(Vec3::ZERO);
         let mut volume = 0.0f32;
-        let mut longest = 0.0f32;
         for (t, (tri, across)) in triangles.iter().zip(neighbours).enumerate() {
             if tri.iter().any(|&i| i as usize >= x.len()) {
                 return Err(Error::IndexOutOfRange);
@@ -92,10 +88,6 @@ impl<'a> Boundary<'a> {
                 return Err(Error::DegenerateTriangle);
             }
             volume += a.dot(b.cross(c));
-            longest = longest
-                .max((b - a).length_squared())
-                .max((c - b).length_squared())
-                .max((a - c).length_squared());
             for (e, &u) in across.iter().enumerate() {
                 if u == NO_NEIGHBOUR {
                     if solid {
@@ -119,7 +111,6 @@ impl<'a> Boundary<'a> {
         Ok(Boundary {
             triangles,
             neighbours,
-            reach: 1.5 * crate::math::sqrt(longest),
         })
     }
 
@@ -127,7 +118,6 @@ impl<'a> Boundary<'a> {
     pub const EMPTY: Boundary<'static> = Boundary {
         triangles: &[],
         neighbours: &[],
-        reach: 0.0,
     };
 
     /// The triangles, node indices wound outward.
@@ -148,11 +138,6 @@ impl<'a> Boundary<'a> {
     /// True when there are no triangles.
     pub fn is_empty(&self) -> bool {
         self.triangles.is_empty()
-    }
-
-    /// 1.5 times the longest edge at rest (m).
-    pub fn reach(&self) -> f32 {
-        self.reach
     }
 
     /// The corners (m) of triangle `t` at positions `x`; `None` out of range.
