@@ -32,8 +32,9 @@ pub const MAX_VALENCE: usize = 16;
 /// The reaction's reach around the contact point, in longest edges of the contact triangle.
 ///
 /// A reaction on the contact triangle's corners alone is a point load, and a coarse mesh is
-/// several times softer under a point load at a node than between nodes (4.6 times on the
-/// coarse lobe's top), which a user feels as soft spots. Shared instead over the corners of
+/// several times softer under a point load at a node than between nodes (on the coarse
+/// lobe's top, in a development run with the corners alone: 0.025 N at a node against a
+/// 0.115 N at a centroid, 4 mm in), which a user feels as soft spots. Shared instead over the corners of
 /// the triangles around the contact triangle's corners, by the smooth weight
 /// `(1 - d^2 / rho^2)^2` of their distance `d` from the contact point with `rho` 2.5 longest
 /// edges, the load is a patch about two elements across, and the surface is as stiff at a
