@@ -46,6 +46,8 @@ pub enum Param {
     Radius,
     /// A force or slew limit (N, N per tick).
     Limit,
+    /// A device's delay (ticks).
+    Delay,
 }
 
 /// Which fixed capacity a [`Error::CapacityExceeded`] is about. More may come.

@@ -124,6 +124,7 @@ pub mod math;
 pub mod mesh;
 pub mod model;
 mod node_loop;
+pub mod port;
 pub mod probe;
 pub mod spring;
 mod spring_loop;

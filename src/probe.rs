@@ -67,6 +67,7 @@ use crate::error::{finite_vec, non_negative, positive, Capacity, Error, Param};
 use crate::load::Load;
 use crate::math::Vec3;
 use crate::mesh::Mesh;
+use crate::port::{Colgate, Port, PortSettings};
 use crate::spring::MIN_LENGTH;
 use crate::state::State;
 use heapless::Vec;
@@ -180,6 +181,8 @@ pub struct Probe<const G: usize> {
     /// The surface contact of the last [`surface_tick`](Probe::surface_tick); the coupled
     /// nodes are its reaction's patch.
     contact: Option<Contact>,
+    /// The device port: the passivity observer and controller ([`Probe::set_port`]).
+    port: Port,
 }
 
 impl<const G: usize> Default for Probe<G> {
@@ -211,6 +214,7 @@ impl<const G: usize> Probe<G> {
             carrying: false,
             proxy_settings: ProxySettings::DEFAULT,
             contact: None,
+            port: Port::new(PortSettings::DEFAULT),
         }
     }
 
@@ -226,7 +230,7 @@ impl<const G: usize> Probe<G> {
     }
 
     /// Checks `settings` for `mesh` and, if they pass, takes them and lets go of any nodes
-    /// coupled (the proxy settings are kept). Refused, with the probe unchanged: a limit or
+    /// coupled (the proxy and port settings are kept, the port's energy starts from zero). Refused, with the probe unchanged: a limit or
     /// the stiffness <= 0 or non-finite, a limit outside [`LIMIT_RANGE`], damping < 0, a step
     /// out of range, or a coupling too stiff for `dt` on this mesh
     /// (`Error::OutOfRange(Param::Stiffness)`, see
@@ -253,10 +257,11 @@ impl<const G: usize> Probe<G> {
         if settings.stiffness > k_max {
             return Err(Error::OutOfRange(Param::Stiffness));
         }
-        let proxy_settings = self.proxy_settings;
+        let (proxy_settings, port_settings) = (self.proxy_settings, self.port.settings());
         *self = Self::new();
         self.settings = settings;
         self.proxy_settings = proxy_settings;
+        self.port = Port::new(port_settings);
         self.configured = true;
         Ok(())
     }
@@ -264,6 +269,48 @@ impl<const G: usize> Probe<G> {
     /// Sets how surface contact renders ([`ProxySettings`]); kept by `configure`.
     pub fn set_proxy(&mut self, settings: ProxySettings) {
         self.proxy_settings = settings;
+    }
+
+    /// Sets the device port ([`port`](crate::port)): the passivity controller on or off, the
+    /// device's delay and damping. Kept by `configure`; the port's energy starts from zero.
+    /// Refused, with the probe unchanged, as [`PortSettings::check`] says.
+    ///
+    /// ```
+    /// use springmesh::port::{Controller, PortSettings};
+    /// use springmesh::{Param, Error, Probe};
+    /// let mut probe: Probe<4> = Probe::new();
+    /// let late = PortSettings { delay: 1, device_damping: 0.02, ..PortSettings::DEFAULT };
+    /// probe.set_port(late)?;
+    /// let too_late = PortSettings { delay: 3, ..late };
+    /// assert_eq!(probe.set_port(too_late), Err(Error::OutOfRange(Param::Delay)));
+    /// assert_eq!(probe.port().settings(), late);
+    /// assert_eq!(probe.port().settings().controller, Controller::On);
+    /// # Ok::<(), springmesh::Error>(())
+    /// ```
+    pub fn set_port(&mut self, settings: PortSettings) -> Result<(), Error> {
+        settings.check()?;
+        self.port = Port::new(settings);
+        Ok(())
+    }
+
+    /// The device port: its energy, and the damper of the last tick.
+    pub fn port(&self) -> &Port {
+        &self.port
+    }
+
+    /// Colgate & Brown's condition for these settings, for one coupling (the device feels
+    /// `stiffness` in surface contact, that times the coupled nodes in node contact) at the
+    /// device tick and the port's delay: whether the device's own damping keeps the coupling
+    /// passive without the controller.
+    pub fn colgate(&self) -> Colgate {
+        let (s, p) = (self.settings, self.port.settings());
+        Colgate::of(
+            s.stiffness,
+            s.damping,
+            s.device_dt,
+            p.delay,
+            p.device_damping,
+        )
     }
 
     /// The surface contact of the last [`surface_tick`](Self::surface_tick), if the tool
@@ -288,8 +335,15 @@ impl<const G: usize> Probe<G> {
         self.saturated
     }
 
-    /// The device force (N) of the last tick.
+    /// The device force (N) of the last tick: the coupling's, and the port's damper
+    /// ([`Port::brake`]).
     pub fn force(&self) -> Vec3 {
+        self.port.force()
+    }
+
+    /// The coupling's force (N) on the device at the last tick, limited: the device force
+    /// less the port's damper. The mesh forces sum to its opposite.
+    pub fn coupling_force(&self) -> Vec3 {
         self.last
     }
 
@@ -494,6 +548,7 @@ impl<const G: usize> Probe<G> {
         self.last = Vec3::ZERO;
         self.last_tool = None;
         self.contact = None;
+        self.port.interrupt();
     }
 
     /// Every free node inside the tool, up to `G`: one pass over all nodes. When none is and
@@ -548,14 +603,7 @@ impl<const G: usize> Probe<G> {
         // The device feels -total; limit it, and take the same off the mesh.
         let raw = -total;
         let slewed = self.last + clamp(raw - self.last, s.max_slew);
-        let limited = clamp(slewed, s.max_force);
-        // The scaling can land an ulp over the limit; a device must never see that.
-        let len = limited.length();
-        let limited = if len > s.max_force {
-            limited * (s.max_force / len * (1.0 - f32::EPSILON))
-        } else {
-            limited
-        };
+        let limited = limit(slewed, s.max_force);
         let count = self.coupled.len();
         if count > 0 {
             if limited != raw {
@@ -563,10 +611,15 @@ impl<const G: usize> Probe<G> {
             }
             self.last = limited;
         } else {
-            // Nothing to push on: the device force must be what the mesh feels, zero.
+            // Nothing to push on: the coupling's force must be what the mesh feels, zero.
             self.last = Vec3::ZERO;
         }
-        self.last
+        self.port.output(
+            self.last,
+            tool.position,
+            s.device_dt,
+            (s.max_force, s.max_slew),
+        )
     }
 }
 
@@ -608,7 +661,7 @@ impl<const G: usize> Probe<G> {
 const SPREAD: f32 = 4.0;
 
 /// `|x| + |y| + |z|`: a bound on a vector's length that needs no square root.
-fn l1(v: Vec3) -> f32 {
+pub(crate) fn l1(v: Vec3) -> f32 {
     v.x.abs() + v.y.abs() + v.z.abs()
 }
 
@@ -669,10 +722,22 @@ fn inside<'a, const N: usize>(
         })
 }
 
+/// `v` within `max` in length, never an ulp over: a device must never see more than its
+/// limit.
+pub(crate) fn limit(v: Vec3, max: f32) -> Vec3 {
+    let limited = clamp(v, max);
+    let len = limited.length();
+    if len > max {
+        limited * (max / len * (1.0 - f32::EPSILON))
+    } else {
+        limited
+    }
+}
+
 /// `v` brought down to length `limit` when longer. A finite `v` whose squared length
 /// overflows is measured at 2^-100 of its size; a non-finite one gives NaN, which the tick
 /// refuses.
-fn clamp(v: Vec3, limit: f32) -> Vec3 {
+pub(crate) fn clamp(v: Vec3, limit: f32) -> Vec3 {
     let len = v.length();
     if len <= limit {
         v
@@ -697,5 +762,6 @@ crate::summary::summary!("Probe", impl[const G: usize] Probe<G>, |p| {
     mode: p.mode,
     coupled: p.coupled.len(),
     capacity: G,
-    force: p.last,
+    force: p.force(),
+    energy: p.port.energy(),
 });

@@ -1,0 +1,282 @@
+//! The device port: the force the probe hands the device, watched and kept passive.
+//!
+//! A sampled coupling can give the device more energy than the device gave it. The force is
+//! held for a tick (zero-order hold) and may reach the motors a tick or two late, so it lags
+//! the motion, and a lagging spring pushes harder on the way out than on the way in: the
+//! haptic buzz. Colgate & Brown (1994) bound it for a virtual wall of stiffness `K` (N/m) and
+//! damping `B` (N s/m) sampled every `T` (s): the device's own damping `b` must exceed
+//! `K T / 2 + |B|`, and `K (T / 2 + d T) + |B|` with a delay of `d` ticks (Gil, Avello,
+//! Rubio & Florez 2004). [`Colgate`] is that condition for a probe's settings.
+//!
+//! A device rarely has that much damping, and the hand holding it changes with every grip, so
+//! the port does not rely on it. Each tick, the passivity observer (Hannaford & Ryu 2002) adds
+//! the work the device did on the virtual environment, `-F . dx` for the force `F` that acted
+//! while the device moved by `dx`: exact for a held force, up to the encoder's resolution.
+//! The passivity controller then predicts the work of the forces still to act (those in
+//! flight and the new one) at the present velocity, and when that would take the energy below
+//! zero it adds a damper `-a v` to the new force, just strong enough to bring it back to zero
+//! and bounded by the device's force limit. Where the environment is passive the energy stays
+//! positive and the damper never acts: the device feels the coupling alone.
+//!
+//! The damper is between the device and the ground, not the mesh: the mesh feels the coupling
+//! alone, and the device force is the coupling's plus [`Port::brake`], within the force limit
+//! and the slew of the last output, as the coupling's is. Fixed work: a loop over [`MAX_DELAY`]` + 1` held forces, one
+//! square root and one division a tick.
+
+use crate::error::{non_negative, Error, Param};
+use crate::math::Vec3;
+use crate::probe::{clamp, l1, limit};
+
+/// The longest delay (ticks) the observer follows.
+pub const MAX_DELAY: usize = 2;
+
+/// Whether the passivity controller acts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Controller {
+    /// It adds the damper when the observer finds the environment giving out energy (the
+    /// default).
+    #[default]
+    On,
+    /// The observer only watches: the device gets the coupling's force as it is.
+    Off,
+}
+
+/// The device port's configuration, set by [`Probe::set_port`](crate::Probe::set_port). Its
+/// default is zero bits, so a probe in a `static` stays in `.bss`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct PortSettings {
+    /// The passivity controller, on by default.
+    pub controller: Controller,
+    /// Ticks (0 to [`MAX_DELAY`]) from a force leaving the probe to its reaching the
+    /// motors, beyond the tick it is held for.
+    pub delay: u8,
+    /// The device's own viscous damping (N s/m), >= 0: only for the [`Colgate`] report;
+    /// 0 when unknown.
+    pub device_damping: f32,
+    /// The encoder's resolution at the tip (m), >= 0: the motion the observer cannot see,
+    /// whose work it keeps in reserve.
+    pub resolution: f32,
+    /// The device's effective mass at the tip (kg), >= 0; 0 when unknown. A damper that acts
+    /// `delay` ticks late on a mass `m` rings when its damping passes about
+    /// `2 m sin(pi / (4 delay + 2)) / T`: the controller's damping stays below half that.
+    pub mass: f32,
+}
+
+impl PortSettings {
+    /// Controller on, no delay, device damping unknown.
+    pub const DEFAULT: PortSettings = PortSettings {
+        controller: Controller::On,
+        delay: 0,
+        device_damping: 0.0,
+        resolution: 0.0,
+        mass: 0.0,
+    };
+
+    /// Refuses a delay over [`MAX_DELAY`] (`OutOfRange(Param::Delay)`), and a device
+    /// damping or a resolution that is negative or not finite.
+    pub fn check(&self) -> Result<(), Error> {
+        if self.delay as usize > MAX_DELAY {
+            return Err(Error::OutOfRange(Param::Delay));
+        }
+        non_negative(self.device_damping, Param::Damping)?;
+        non_negative(self.resolution, Param::Position)?;
+        non_negative(self.mass, Param::Mass)
+    }
+}
+
+/// Colgate & Brown's passivity condition for a virtual coupling, `b > K (T / 2 + d T) + |B|`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Colgate {
+    /// The device damping (N s/m) the coupling needs to be passive without the controller.
+    pub required: f32,
+    /// The device's own damping (N s/m), from [`PortSettings::device_damping`].
+    pub device: f32,
+}
+
+impl Colgate {
+    /// The condition for one coupling of `stiffness` (N/m) and `damping` (N s/m), sampled
+    /// every `tick` (s) with `delay` ticks, on a device of `device_damping` (N s/m).
+    ///
+    /// ```
+    /// use springmesh::port::Colgate;
+    /// // 200 N/m at 1 kHz with a tick of delay needs 0.3 N s/m; a device with 0.01 has less.
+    /// let c = Colgate::of(200.0, 0.0, 1.0e-3, 1, 0.01);
+    /// assert!((c.required - 0.3).abs() < 1e-6 && !c.holds());
+    /// ```
+    pub fn of(stiffness: f32, damping: f32, tick: f32, delay: u8, device_damping: f32) -> Colgate {
+        Colgate {
+            required: stiffness * tick * (0.5 + delay as f32) + damping.abs(),
+            device: device_damping,
+        }
+    }
+
+    /// True when the device's damping alone keeps the coupling passive.
+    pub fn holds(&self) -> bool {
+        self.device > self.required
+    }
+}
+
+/// The observer and controller's state: the energy so far and the forces still held.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Port {
+    settings: PortSettings,
+    /// Work (J) the device has done on the virtual environment so far.
+    energy: f32,
+    /// The forces (N) sent, newest first: `sent[d]` acted over the last tick.
+    sent: [Vec3; MAX_DELAY + 1],
+    /// The device's position (m) at the last tick, `None` after a reset.
+    position: Option<Vec3>,
+    /// The device's motion (m) over each of the last ticks, newest first.
+    motion: [Vec3; MAX_DELAY + 1],
+    /// The damper's force (N) in the last output, and its damping (N s/m).
+    brake: Vec3,
+    damping: f32,
+}
+
+impl Default for Port {
+    fn default() -> Self {
+        Self::new(PortSettings::DEFAULT)
+    }
+}
+
+impl Port {
+    /// A port with no energy and nothing held.
+    pub const fn new(settings: PortSettings) -> Port {
+        Port {
+            settings,
+            energy: 0.0,
+            sent: [Vec3::ZERO; MAX_DELAY + 1],
+            position: None,
+            motion: [Vec3::ZERO; MAX_DELAY + 1],
+            brake: Vec3::ZERO,
+            damping: 0.0,
+        }
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> PortSettings {
+        self.settings
+    }
+
+    /// The energy (J) the device has put into the virtual environment so far, as observed:
+    /// never below zero for long while the controller is on.
+    pub fn energy(&self) -> f32 {
+        self.energy
+    }
+
+    /// The damper's force (N) in the last output: the device force less the coupling's.
+    pub fn brake(&self) -> Vec3 {
+        self.brake
+    }
+
+    /// The force (N) sent to the device at the last tick.
+    pub fn force(&self) -> Vec3 {
+        self.sent[0]
+    }
+
+    /// The damping (N s/m) the controller added in the last output, 0 when it did not act.
+    pub fn damping(&self) -> f32 {
+        self.damping
+    }
+
+    /// One tick: observes the work of the last tick, with the device now at `position` (m)
+    /// after `tick` (s), and returns the force (N) for the device, `coupling` plus the
+    /// controller's damper, within `max_force` (N) in magnitude and `max_slew` (N) of the
+    /// last output.
+    ///
+    /// Out of line, once a tick, so that the firmware's report can count its instructions.
+    #[inline(never)]
+    pub(crate) fn output(
+        &mut self,
+        coupling: Vec3,
+        position: Vec3,
+        tick: f32,
+        (max_force, max_slew): (f32, f32),
+    ) -> Vec3 {
+        let dx = self.position.map_or(Vec3::ZERO, |q| position - q);
+        let dx = if dx.is_finite() { dx } else { Vec3::ZERO };
+        let d = self.settings.delay as usize;
+        let (mut in_flight, mut spread) = (coupling, 0.0);
+        for (j, f) in self.sent.iter().enumerate() {
+            if j == d {
+                self.energy -= f.dot(dx);
+            } else if j < d {
+                in_flight += *f;
+                spread += l1(*f);
+            }
+        }
+        self.motion.rotate_right(1);
+        self.motion[0] = dx;
+        let moved = dx.length();
+        let drift = self.motion.iter().fold(Vec3::ZERO, |a, m| a + *m);
+        // The prediction takes the motion to come to be this tick's. Kept in reserve: what
+        // the forces in flight would do over one more tick at this speed, in any direction,
+        // and what every force still to act would do over the encoder's resolution, the
+        // motion the observer cannot see.
+        let unseen = (spread + l1(coupling)) * self.settings.resolution * (d as f32 + 1.0);
+        let reserve = spread * moved + unseen;
+        let predicted = self.energy - in_flight.dot(dx) - reserve;
+        let (brake, damping) = if self.settings.controller == Controller::On
+            && predicted < 0.0
+            && moved > MIN_MOTION
+            && drift.dot(dx) > 0.0
+            && far(drift) > NOISE * self.settings.resolution
+        {
+            // `-brake . dx = -predicted`: the damper takes the prediction back to zero.
+            let mut strength = (-predicted / moved).min(2.0 * max_force);
+            if self.settings.mass > 0.0 {
+                let ring = self.settings.mass * RING[d] / tick;
+                strength = strength.min(ring * moved / tick);
+            }
+            (dx * (-strength / moved), strength * tick / moved)
+        } else {
+            (Vec3::ZERO, 0.0)
+        };
+        let out = if brake == Vec3::ZERO && self.brake == Vec3::ZERO {
+            coupling
+        } else {
+            // Within the slew of the last output, as the coupling is of its own.
+            let last = self.sent[0];
+            limit(last + clamp(coupling + brake - last, max_slew), max_force)
+        };
+        self.brake = out - coupling;
+        self.damping = damping;
+        self.sent.rotate_right(1);
+        self.sent[0] = out;
+        self.position = Some(position);
+        out
+    }
+
+    /// After a bad tick: the device got zero, and the next tick's motion is not measured.
+    pub(crate) fn interrupt(&mut self) {
+        self.sent.rotate_right(1);
+        self.sent[0] = Vec3::ZERO;
+        self.position = None;
+        self.motion = [Vec3::ZERO; MAX_DELAY + 1];
+        self.brake = Vec3::ZERO;
+        self.damping = 0.0;
+    }
+}
+
+/// The largest of a motion's axes (m), each of which an encoder counts on its own.
+fn far(v: Vec3) -> f32 {
+    v.x.abs().max(v.y.abs()).max(v.z.abs())
+}
+
+/// Half of `2 sin(pi / (4 d + 2))` for a delay of `d` ticks: the damping, in `m / T`, a
+/// damper `d` ticks late stays below (`v' = v - (a T / m) v` delayed rings past the full
+/// value).
+const RING: [f32; MAX_DELAY + 1] = [1.0, 0.5, 0.309];
+
+/// The least motion (m) a tick over which the controller damps.
+const MIN_MOTION: f32 = 1.0e-9;
+
+/// Motion over the last [`MAX_DELAY`]` + 1` ticks of at most a count of the encoder on every
+/// axis is taken as noise, in counts: a device at rest reads a count now and then, and a
+/// damper on that speed, a tick or two late, pushes it rather than brakes it. A device that
+/// keeps moving a count a tick is not at rest, and is damped.
+const NOISE: f32 = 1.5;
