@@ -5,6 +5,7 @@
 pub mod bake;
 pub mod c_ffi;
 pub mod c_step;
+pub mod device;
 pub mod experiments;
 pub mod fixed_golden;
 pub mod forces;
@@ -34,10 +35,18 @@ pub fn parse_args<T: clap::Parser>() -> T {
     })
 }
 
-/// How far a probe's device force `device` (N) and its mesh forces are from summing to zero:
+/// How far a probe's device force `device` (N), less its port's damper, and its mesh forces are
+/// from summing to zero:
 /// the largest of `|device + sum of mesh forces|` over the axes (N), and the device force's
 /// magnitude (N) to measure it against, both in f64.
 pub fn imbalance<const G: usize>(probe: &springmesh::Probe<G>, device: Vec3) -> (f64, f64) {
+    // The port's damper is between the device and the ground: the mesh feels the rest, the
+    // coupling's force (the difference would round).
+    let device = if probe.port().brake() == Vec3::ZERO {
+        device
+    } else {
+        probe.coupling_force()
+    };
     let mut sum = [device.x as f64, device.y as f64, device.z as f64];
     for (_, f) in probe.mesh_forces() {
         sum[0] += f.x as f64;

@@ -1,6 +1,7 @@
 //! The haptic probe: bounded, stable, equal and opposite, safe on bad input.
 
 use springmesh::mesh::{SpringParams, SquareMesh};
+use springmesh::port::{Controller, PortSettings};
 use springmesh::{Error, Mode, Model, Param, PositionVerlet, Probe, ProbeSettings, Tool, Vec3};
 use springmesh_host_tests::static_solve;
 
@@ -87,51 +88,64 @@ fn probe_slow_press_slope_matches_the_static_stiffness_at_the_node() {
 
 #[test]
 fn probe_force_never_exceeds_the_limit_nor_the_slew_under_violent_motion() {
-    let mut m = sheet();
-    let s = ProbeSettings {
-        max_force: 1.0,
-        max_slew: 0.05,
-        ..settings(2000.0)
-    };
-    let mut probe: Probe<16> = m.new_probe(s).unwrap();
-    let (_, surface) = target();
-    let mut prev = Vec3::ZERO;
-    let mut peak = 0.0f32;
-    let mut seed = 12345u32;
-    let mut rnd = || {
-        seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12345);
-        (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5
-    };
-    for k in 0..5000 {
-        // Jumps of up to 2 cm, deep into the sheet, every few ticks.
-        let jump = if k % 7 == 0 { 0.02 } else { 0.002 };
-        let p = surface + Vec3::new(-0.01 + jump * rnd(), jump * rnd(), 0.0);
-        let f = probe
-            .tick(
-                &m.mesh(),
-                m.state(),
-                Tool {
-                    position: p,
-                    radius: 0.006,
-                },
-            )
+    // With the port's controller off the motion drives the force to the limit; with it on
+    // (the default) the damper the jumps call for stays within the same limits.
+    for controller in [Controller::Off, Controller::On] {
+        let mut m = sheet();
+        let s = ProbeSettings {
+            max_force: 1.0,
+            max_slew: 0.05,
+            ..settings(2000.0)
+        };
+        let mut probe: Probe<16> = m.new_probe(s).unwrap();
+        probe
+            .set_port(PortSettings {
+                controller,
+                ..PortSettings::DEFAULT
+            })
             .unwrap();
-        assert!(
-            f.length() <= s.max_force * (1.0 + 1e-6),
-            "tick {k}: |F| = {}",
-            f.length()
-        );
-        assert!(
-            (f - prev).length() <= s.max_slew * (1.0 + 1e-5) + 1e-7,
-            "tick {k}: slew {}",
-            (f - prev).length()
-        );
-        peak = peak.max(f.length());
-        prev = f;
-        m.step_with(&mut PositionVerlet, &probe, DT).unwrap();
+        let (_, surface) = target();
+        let mut prev = Vec3::ZERO;
+        let mut peak = 0.0f32;
+        let mut seed = 12345u32;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        };
+        for k in 0..5000 {
+            // Jumps of up to 2 cm, deep into the sheet, every few ticks.
+            let jump = if k % 7 == 0 { 0.02 } else { 0.002 };
+            let p = surface + Vec3::new(-0.01 + jump * rnd(), jump * rnd(), 0.0);
+            let f = probe
+                .tick(
+                    &m.mesh(),
+                    m.state(),
+                    Tool {
+                        position: p,
+                        radius: 0.006,
+                    },
+                )
+                .unwrap();
+            assert!(
+                f.length() <= s.max_force * (1.0 + 1e-6),
+                "{controller:?} tick {k}: |F| = {}",
+                f.length()
+            );
+            assert!(
+                (f - prev).length() <= s.max_slew * (1.0 + 1e-5) + 1e-7,
+                "{controller:?} tick {k}: slew {}",
+                (f - prev).length()
+            );
+            peak = peak.max(f.length());
+            prev = f;
+            m.step_with(&mut PositionVerlet, &probe, DT).unwrap();
+        }
+        println!("{controller:?}: peak {peak} N");
+        if controller == Controller::Off {
+            // The limits bound a motion that wants more.
+            assert!(peak > 0.99 * s.max_force, "peak {peak}");
+        }
     }
-    // The limits bound a motion that wants more.
-    assert!(peak > 0.99 * s.max_force, "peak {peak}");
 }
 
 #[test]

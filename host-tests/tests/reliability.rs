@@ -413,10 +413,15 @@ fn call(
             };
             let out = match g.below(4) {
                 0 => probe.fast_tick(&m.mesh(), m.state(), tool),
-                1 => probe.grasp(&m.mesh(), m.state(), tool).map(|_| Vec3::ZERO),
-                2 => {
-                    probe.release();
-                    Ok(Vec3::ZERO)
+                1 | 2 => {
+                    if g.below(2) == 0 {
+                        probe.grasp(&m.mesh(), m.state(), tool)?;
+                    } else {
+                        probe.release();
+                    }
+                    // No force until the next tick.
+                    assert!(probe.mesh_forces().all(|(_, f)| f == Vec3::ZERO));
+                    return Ok(());
                 }
                 _ => probe.tick(&m.mesh(), m.state(), tool),
             };

@@ -1,0 +1,395 @@
+//! A haptic device in the loop: the probe's force moves a device of some mass and friction,
+//! held by a hand that follows a scripted set point, and the device's encoder reading is the
+//! next tick's tool. The loop is sampled as a device samples it (one probe tick and one mesh
+//! step a millisecond, the force held between ticks and reaching the motors `delay` ticks
+//! late), while the device and the hand are integrated finely between the samples.
+//!
+//! The hand is a spring-damper to its set point. The ranges used here, 100 to 1,500 N/m and
+//! 1 to 10 N s/m from a loose grip to a tight one, are of the order of those measured at the
+//! fingertip by Hajian & Howe (1997, "Identification of the mechanical impedance at the
+//! human finger tip", ASME J. Biomech. Eng. 119) and at the wrist by Kuchenbecker, Park &
+//! Niemeyer (2003, "Characterizing the human wrist for improved haptic interaction", IMECE).
+//!
+//! The port's energy is measured here independently of the probe's observer: the work the
+//! device does on the virtual environment, `-F . dx`, summed over each held force and the
+//! device's true (unquantized) motion while it is held.
+
+use crate::surface::{Lobe, RADIUS};
+use springmesh::port::{Controller, PortSettings};
+use springmesh::{Integrator, PositionVerlet, Probe, ProbeSettings, Tool, Vec3};
+
+/// How many axes the device moves along.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axes {
+    /// Along z only: x and y stay where the run starts, the device's axis through the touch.
+    One,
+    /// Along x, y and z.
+    Three,
+}
+
+/// The device at its tip.
+#[derive(Clone, Copy, Debug)]
+pub struct Device {
+    /// Effective mass (kg).
+    pub mass: f64,
+    /// Viscous friction (N s/m).
+    pub friction: f64,
+    /// Encoder resolution at the tip (m), on each axis.
+    pub resolution: f64,
+    /// The axes it moves along.
+    pub axes: Axes,
+    /// Force (N) along -z that the device's gravity compensation leaves: what keeps a device
+    /// let go of resting on the tissue; 0 when compensated.
+    pub weight: f64,
+}
+
+impl Device {
+    /// A light, low-friction device (0.05 kg, 0.001 N s/m, 10 um encoder): the hardest to
+    /// keep passive.
+    pub const LIGHT: Device = Device {
+        mass: 0.05,
+        friction: 0.001,
+        resolution: 1.0e-5,
+        axes: Axes::One,
+        weight: 0.0,
+    };
+    /// A heavy, damped one (0.3 kg, 0.05 N s/m, 10 um).
+    pub const HEAVY: Device = Device {
+        mass: 0.3,
+        friction: 0.05,
+        resolution: 1.0e-5,
+        axes: Axes::One,
+        weight: 0.0,
+    };
+}
+
+/// The hand: a spring-damper to its set point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hand {
+    /// Stiffness (N/m).
+    pub stiffness: f64,
+    /// Damping (N s/m).
+    pub damping: f64,
+}
+
+impl Hand {
+    /// A loose grip: 100 N/m, 1 N s/m.
+    pub const LOOSE: Hand = Hand {
+        stiffness: 100.0,
+        damping: 1.0,
+    };
+    /// A firm grip: 500 N/m, 4 N s/m.
+    pub const FIRM: Hand = Hand {
+        stiffness: 500.0,
+        damping: 4.0,
+    };
+    /// A tight grip: 1,500 N/m, 10 N s/m.
+    pub const TIGHT: Hand = Hand {
+        stiffness: 1500.0,
+        damping: 10.0,
+    };
+    /// No hand (let go).
+    pub const NONE: Hand = Hand {
+        stiffness: 0.0,
+        damping: 0.0,
+    };
+}
+
+/// Where the hand takes the device, relative to the point above the lobe's top where the
+/// tool's sphere touches the settled surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Script {
+    /// Down at 20 mm/s from 2 mm above to `depth` (m) below, then held.
+    Hold {
+        /// Depth (m) of the set point below the surface.
+        depth: f64,
+    },
+    /// Taps 4 mm deep, 0.1 s each, every 0.3 s.
+    Tap,
+    /// Pressed 3 mm deep, stroked 8 mm either way along x at 0.5 Hz.
+    Stroke,
+    /// Pressed 4 mm deep as `Hold`, let go of at `at` (s): from then on there is no hand.
+    Release {
+        /// When the hand lets go (s).
+        at: f64,
+    },
+    /// Pressed 3 mm deep, then wandering, each axis a sum of five sines of random frequency
+    /// (0.2 to 5 Hz), phase and amplitude (up to 1.5 mm) from `seed`; in the second before
+    /// `hold` (s) the hand stops dead where it is fastest, and holds there
+    /// ([`Trace::hold`]).
+    Random {
+        /// The wander's seed.
+        seed: u64,
+        /// When the hand stops and holds (s).
+        hold: f64,
+    },
+}
+
+/// A closed loop: the device, the hand, the script and the port's delay.
+#[derive(Clone, Copy, Debug)]
+pub struct Rig {
+    /// The device.
+    pub device: Device,
+    /// The hand.
+    pub hand: Hand,
+    /// Ticks (0 to 2) between a force leaving the probe and its reaching the motors.
+    pub delay: usize,
+    /// The port's settings (its delay is set to `delay`).
+    pub port: PortSettings,
+    /// The probe's settings (the lobe's, or stiffer).
+    pub settings: ProbeSettings,
+}
+
+/// What a run gave, one entry a tick.
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    /// The work (J) the device did on the virtual environment so far, measured here.
+    pub energy: Vec<f64>,
+    /// The probe's observed port energy (J).
+    pub observed: Vec<f32>,
+    /// The device force (N) sent.
+    pub force: Vec<Vec3>,
+    /// The device's kinetic energy (J).
+    pub kinetic: Vec<f64>,
+    /// The device's position (m).
+    pub position: Vec<[f64; 3]>,
+    /// The damping (N s/m) the port's controller added.
+    pub damping: Vec<f32>,
+    /// The tick the hand stopped and held at, for [`Script::Random`].
+    pub hold: Option<usize>,
+}
+
+/// The residual weight (N) of the device let go of in [`Rig::let_go`]: a gravity
+/// compensation 0.1 N short.
+pub const WEIGHT: f64 = 0.1;
+
+/// Ticks of the [`Rig::let_go`] runs: 6 s, let go of at 1 s.
+pub const LET_GO_TICKS: usize = 6000;
+
+/// When the hand lets go (s) in [`Rig::let_go`].
+pub const LET_GO_AT: f64 = 1.0;
+
+/// Fine steps of the device a tick: 100 kHz at 1 ms.
+pub const SUBSTEPS: usize = 100;
+
+impl Rig {
+    /// A rig on `lobe` with its probe settings and the port's defaults.
+    pub fn new(lobe: &Lobe, device: Device, hand: Hand, delay: usize) -> Rig {
+        Rig {
+            device,
+            hand,
+            delay,
+            port: PortSettings::DEFAULT,
+            settings: lobe.settings,
+        }
+    }
+
+    /// The set-up that buzzes without the controller: a light device (0.05 kg,
+    /// 0.001 N s/m) pressed 4 mm into the lobe by a loose hand that lets go at 1 s; it rests
+    /// on the tissue under its residual weight ([`WEIGHT`]), and the port's force reaches the
+    /// motors 2 ticks late. The rig, and its run of [`LET_GO_TICKS`] ticks.
+    pub fn let_go(lobe: &Lobe, controller: Controller) -> (Rig, Trace) {
+        let device = Device {
+            weight: WEIGHT,
+            ..Device::LIGHT
+        };
+        let mut rig = Rig::new(lobe, device, Hand::LOOSE, 2);
+        rig.port = PortSettings {
+            controller,
+            ..PortSettings::DEFAULT
+        };
+        let trace = rig.run(lobe, Script::Release { at: LET_GO_AT }, LET_GO_TICKS);
+        (rig, trace)
+    }
+
+    /// Runs `script` for `ticks` ticks from the settled lobe, the device at rest at the
+    /// script's start.
+    pub fn run(&self, lobe: &Lobe, script: Script, ticks: usize) -> Trace {
+        let dt = lobe.dt as f64;
+        let h = dt / SUBSTEPS as f64;
+        let mut state = lobe.settled.clone();
+        let boundary = lobe.boundary();
+        let mut probe: Box<Probe<16>> = Box::default();
+        let mut scratch = lobe.settled.clone();
+        probe
+            .configure(self.settings, &lobe.mesh, &mut scratch)
+            .expect("settings");
+        probe
+            .set_port(PortSettings {
+                delay: self.delay as u8,
+                resolution: self.device.resolution as f32,
+                mass: self.device.mass as f32,
+                ..self.port
+            })
+            .expect("port");
+        let (top, _) = lobe
+            .height(lobe.settled.positions(), (0.0, 0.0))
+            .expect("the lobe's top");
+        let touch = [0.0, 0.0, top + RADIUS as f64];
+        let wander = Wander::new(script);
+        let set = |t: f64| add(touch, wander.at(t));
+        let mut x = set(0.0);
+        let mut v = [0.0f64; 3];
+        let mut held = vec![[0.0f64; 3]; self.delay + 1];
+        let mut work = 0.0f64;
+        let mut out = Trace {
+            hold: wander.stop.map(|t| (t / dt).ceil() as usize),
+            ..Trace::default()
+        };
+        let m = self.device.mass;
+        for k in 0..ticks {
+            let t0 = k as f64 * dt;
+            let q = self.device.resolution;
+            let read = x.map(|c| (c / q).round() * q);
+            let tool = Tool::new(
+                Vec3::new(read[0] as f32, read[1] as f32, read[2] as f32),
+                RADIUS,
+            );
+            let f = probe
+                .surface_tick(&lobe.mesh, &boundary, &state, tool)
+                .expect("tick");
+            PositionVerlet
+                .step(&lobe.mesh, &(&lobe.loads, &*probe), &mut state, lobe.dt)
+                .expect("step");
+            held.rotate_right(1);
+            held[0] = [f.x as f64, f.y as f64, f.z as f64];
+            let applied = held[self.delay];
+            let before = x;
+            let hand = match script {
+                Script::Release { at } if t0 >= at => Hand::NONE,
+                _ => self.hand,
+            };
+            for j in 0..SUBSTEPS {
+                let t = t0 + (j as f64 + 0.5) * h;
+                let (s, sv) = (set(t), derivative(&set, t));
+                for a in 0..3 {
+                    if self.device.axes == Axes::One && a < 2 {
+                        continue;
+                    }
+                    let force =
+                        applied[a] + hand.stiffness * (s[a] - x[a]) + hand.damping * (sv[a] - v[a])
+                            - self.device.friction * v[a]
+                            - if a == 2 { self.device.weight } else { 0.0 };
+                    v[a] += force / m * h;
+                    x[a] += v[a] * h;
+                }
+            }
+            let moved = sub(x, before);
+            let axes = if self.device.axes == Axes::One {
+                2..3
+            } else {
+                0..3
+            };
+            work -= axes.map(|a| applied[a] * moved[a]).sum::<f64>();
+            out.energy.push(work);
+            out.observed.push(probe.port().energy());
+            out.force.push(f);
+            out.kinetic
+                .push(0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+            out.position.push(x);
+            out.damping.push(probe.port().damping());
+        }
+        out
+    }
+}
+
+fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// The set point's velocity (m/s) at `t` (s), by a central difference of 1 us.
+fn derivative(set: &impl Fn(f64) -> [f64; 3], t: f64) -> [f64; 3] {
+    let e = 1.0e-6;
+    let (a, b) = (set(t + e), set(t - e));
+    [0, 1, 2].map(|i| (a[i] - b[i]) / (2.0 * e))
+}
+
+/// The script as an offset (m) from the touching point, a function of time.
+struct Wander {
+    script: Script,
+    /// For `Random`: (frequency Hz, phase, amplitude m), five an axis.
+    sines: Vec<[(f64, f64, f64); 5]>,
+    /// For `Random`: when the hand stops (s).
+    stop: Option<f64>,
+}
+
+impl Wander {
+    fn new(script: Script) -> Wander {
+        let mut sines = Vec::new();
+        if let Script::Random { seed, .. } = script {
+            let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+            let mut next = move || {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                (s >> 11) as f64 / (1u64 << 53) as f64
+            };
+            for _ in 0..3 {
+                sines.push([(); 5].map(|_| {
+                    (
+                        0.2 + 4.8 * next(),
+                        std::f64::consts::TAU * next(),
+                        1.5e-3 * next(),
+                    )
+                }));
+            }
+        }
+        let mut w = Wander {
+            script,
+            sines,
+            stop: None,
+        };
+        if let Script::Random { hold, .. } = script {
+            // Where the wander is fastest in the second before `hold`, by the millisecond.
+            let speed = |t: f64| {
+                let v = derivative(&|t| w.wander(t), t);
+                v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+            };
+            let stop = (0..1000)
+                .map(|i| hold - 1.0 + i as f64 * 1e-3)
+                .max_by(|a, b| speed(*a).total_cmp(&speed(*b)))
+                .unwrap_or(hold);
+            w.stop = Some(stop);
+        }
+        w
+    }
+
+    /// The random wander (m) at `t` (s), never stopping.
+    fn wander(&self, t: f64) -> [f64; 3] {
+        let mut o = [0.0, 0.0, 2e-3 - (0.02 * t).min(5e-3)];
+        let settle = (t / 0.5).min(1.0);
+        for (a, axis) in self.sines.iter().enumerate() {
+            for (f, phi, amp) in axis {
+                o[a] += settle * amp * (std::f64::consts::TAU * f * t + phi).sin();
+            }
+        }
+        o
+    }
+
+    fn at(&self, t: f64) -> [f64; 3] {
+        let ramp = |depth: f64| 2e-3 - (0.02 * t).min(2e-3 + depth);
+        match self.script {
+            Script::Hold { depth } => [0.0, 0.0, ramp(depth)],
+            Script::Release { .. } => [0.0, 0.0, ramp(4e-3)],
+            Script::Tap => {
+                let phase = (t % 0.3) / 0.1;
+                let bump = if phase < 1.0 {
+                    0.5 - 0.5 * (std::f64::consts::TAU * phase).cos()
+                } else {
+                    0.0
+                };
+                [0.0, 0.0, 2e-3 - 6e-3 * bump]
+            }
+            Script::Stroke => [
+                8e-3 * (std::f64::consts::TAU * 0.5 * (t - 0.25).max(0.0)).sin(),
+                0.0,
+                ramp(3e-3),
+            ],
+            Script::Random { .. } => self.wander(self.stop.map_or(t, |stop| t.min(stop))),
+        }
+    }
+}
