@@ -61,6 +61,12 @@ def ticks(path):
     return out
 
 
+def port_calls(path):
+    """Instructions of every call of `Port::output` (the plugin's region lines), callees and
+    return included."""
+    return [int(f[2]) for f in (line.split() for line in open(path)) if f[0] == "region"]
+
+
 def main():
     elf, hits = sys.argv[1], sys.argv[2]
     costs = cycles.loop_costs(elf)
@@ -79,6 +85,7 @@ def main():
         est = c_loops + 2 * (worst - i_loops) + flash_stalls() + (
             2 * WAIT_STATES * -(-PROXY_BYTES // LINE) if touch == "proxy" else 0)
         rows.append((f"{touch} {name}", min(part), worst, est, steps, probe))
+    port = port_calls(hits)
     if "--markdown" in sys.argv:
         print(f"| loop ({NODES} nodes, {SPRINGS} springs) | instructions a step (every one of {TICKS}) "
               f"| probe's touch, most | instructions a tick (fewest, most) "
@@ -89,10 +96,16 @@ def main():
             st = " or ".join(f"{s:,}" for s in steps)
             print(f"| {name} | {st} | {probe:,} | {lo:,} to {hi:,} | {100 * hi / QEMU_BUDGET:.1f}% | {est:,.0f} "
                   f"| {100 * est / BUDGET:.0f}% |")
+        if port:
+            print(f"\nThe device port's observer and controller (`Port::output`, once a tick in the probe's "
+                  f"touch): {min(port):,} to {max(port):,} instructions a call over the run's {len(port):,} "
+                  f"calls, the golden scenarios' among them.")
     else:
         for name, lo, hi, est, steps, _ in rows:
             print(f"{name}: steps of {steps} instructions, {lo} to {hi} a tick ({100 * hi / QEMU_BUDGET:.0f}% of "
                   f"QEMU's budget), about {est:.0f} cycles at worst ({100 * est / BUDGET:.0f}% of 1 ms by the model)")
+        if port:
+            print(f"port: {min(port)} to {max(port)} instructions a call ({len(port)} calls)")
 
 
 if __name__ == "__main__":
