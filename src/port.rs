@@ -20,8 +20,9 @@
 //!
 //! The damper is between the device and the ground, not the mesh: the mesh feels the coupling
 //! alone, and the device force is the coupling's plus [`Port::brake`], within the force limit
-//! and the slew of the last output, as the coupling's is. Fixed work: a loop over [`MAX_DELAY`]` + 1` held forces, one
-//! square root and one division a tick.
+//! and the slew of the last output, as the coupling's is. Fixed work: a loop over the
+//! [`MAX_DELAY`] forces in flight and one square root a tick, three divisions more and the
+//! limits when the damper acts.
 
 use crate::error::{non_negative, Error, Param};
 use crate::math::Vec3;
@@ -130,8 +131,8 @@ pub struct Port {
     sent: [Vec3; MAX_DELAY + 1],
     /// The device's position (m) at the last tick, `None` after a reset.
     position: Option<Vec3>,
-    /// The device's motion (m) over each of the last ticks, newest first.
-    motion: [Vec3; MAX_DELAY + 1],
+    /// The device's motion (m) over each of the ticks before the last, newest first.
+    motion: [Vec3; MAX_DELAY],
     /// The damper's force (N) in the last output, and its damping (N s/m).
     brake: Vec3,
     damping: f32,
@@ -151,7 +152,7 @@ impl Port {
             energy: 0.0,
             sent: [Vec3::ZERO; MAX_DELAY + 1],
             position: None,
-            motion: [Vec3::ZERO; MAX_DELAY + 1],
+            motion: [Vec3::ZERO; MAX_DELAY],
             brake: Vec3::ZERO,
             damping: 0.0,
         }
@@ -197,22 +198,27 @@ impl Port {
         tick: f32,
         (max_force, max_slew): (f32, f32),
     ) -> Vec3 {
-        let dx = self.position.map_or(Vec3::ZERO, |q| position - q);
+        let dx = match self.position {
+            Some(q) => position - q,
+            None => Vec3::ZERO,
+        };
         let dx = if dx.is_finite() { dx } else { Vec3::ZERO };
-        let d = self.settings.delay as usize;
+        // `check` keeps the delay within MAX_DELAY; the `min` says so to the compiler.
+        let d = (self.settings.delay as usize).min(MAX_DELAY);
+        self.energy -= self.sent[d].dot(dx);
         let (mut in_flight, mut spread) = (coupling, 0.0);
-        for (j, f) in self.sent.iter().enumerate() {
-            if j == d {
-                self.energy -= f.dot(dx);
-            } else if j < d {
+        for (j, f) in self.sent[..MAX_DELAY].iter().enumerate() {
+            if j < d {
                 in_flight += *f;
                 spread += l1(*f);
             }
         }
-        self.motion.rotate_right(1);
+        let drift = self.motion.iter().fold(dx, |a, m| a + *m);
+        for j in (1..MAX_DELAY).rev() {
+            self.motion[j] = self.motion[j - 1];
+        }
         self.motion[0] = dx;
         let moved = dx.length();
-        let drift = self.motion.iter().fold(Vec3::ZERO, |a, m| a + *m);
         // The prediction takes the motion to come to be this tick's. Kept in reserve: what
         // the forces in flight would do over one more tick at this speed, in any direction,
         // and what every force still to act would do over the encoder's resolution, the
@@ -227,10 +233,10 @@ impl Port {
             && far(drift) > NOISE * self.settings.resolution
         {
             // `-brake . dx = -predicted`: the damper takes the prediction back to zero.
-            let mut strength = (-predicted / moved).min(2.0 * max_force);
+            let mut strength = least(-predicted / moved, 2.0 * max_force);
             if self.settings.mass > 0.0 {
                 let ring = self.settings.mass * RING[d] / tick;
-                strength = strength.min(ring * moved / tick);
+                strength = least(strength, ring * moved / tick);
             }
             (dx * (-strength / moved), strength * tick / moved)
         } else {
@@ -245,7 +251,9 @@ impl Port {
         };
         self.brake = out - coupling;
         self.damping = damping;
-        self.sent.rotate_right(1);
+        for j in (1..=MAX_DELAY).rev() {
+            self.sent[j] = self.sent[j - 1];
+        }
         self.sent[0] = out;
         self.position = Some(position);
         out
@@ -253,10 +261,12 @@ impl Port {
 
     /// After a bad tick: the device got zero, and the next tick's motion is not measured.
     pub(crate) fn interrupt(&mut self) {
-        self.sent.rotate_right(1);
+        for j in (1..=MAX_DELAY).rev() {
+            self.sent[j] = self.sent[j - 1];
+        }
         self.sent[0] = Vec3::ZERO;
         self.position = None;
-        self.motion = [Vec3::ZERO; MAX_DELAY + 1];
+        self.motion = [Vec3::ZERO; MAX_DELAY];
         self.brake = Vec3::ZERO;
         self.damping = 0.0;
     }
@@ -264,7 +274,23 @@ impl Port {
 
 /// The largest of a motion's axes (m), each of which an encoder counts on its own.
 fn far(v: Vec3) -> f32 {
-    v.x.abs().max(v.y.abs()).max(v.z.abs())
+    let (x, y, z) = (v.x.abs(), v.y.abs(), v.z.abs());
+    let xy = if y > x { y } else { x };
+    if z > xy {
+        z
+    } else {
+        xy
+    }
+}
+
+/// `a.min(b)` for an `a` that may be NaN and a `b` that is not, in two instructions where
+/// `f32::min` is a call on the M4F.
+fn least(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
 }
 
 /// Half of `2 sin(pi / (4 d + 2))` for a delay of `d` ticks: the damping, in `m / T`, a
