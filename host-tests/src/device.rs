@@ -169,6 +169,20 @@ pub const LET_GO_TICKS: usize = 6000;
 /// When the hand lets go (s) in [`Rig::let_go`].
 pub const LET_GO_AT: f64 = 1.0;
 
+impl Trace {
+    /// The golden hash of the run: every tick's device force and observed port energy, bit
+    /// for bit (FNV-1a over their f32 words).
+    pub fn hash(&self) -> u64 {
+        crate::golden::fnv1a(
+            self.force
+                .iter()
+                .zip(&self.observed)
+                .flat_map(|(f, e)| [f.x, f.y, f.z, *e])
+                .map(f32::to_bits),
+        )
+    }
+}
+
 /// Fine steps of the device a tick: 100 kHz at 1 ms.
 pub const SUBSTEPS: usize = 100;
 

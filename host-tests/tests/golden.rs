@@ -4,11 +4,14 @@
 //! Newton-refined root differs in the last bits, so this file runs with `libm` only.
 #![cfg(feature = "libm")]
 
+use springmesh::port::Controller;
+use springmesh_host_tests::device::Rig;
 use springmesh_host_tests::fixed_golden::{self, FixedScenario};
 use springmesh_host_tests::golden::{
     self, ContactScenario, LobeScenario, SquareScenario, TetScenario, METHODS,
 };
 use springmesh_host_tests::haptic::{self, Haptic};
+use springmesh_host_tests::surface::Lobe;
 
 fn checked_in() -> Vec<(String, String, String)> {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/golden/hashes.txt");
@@ -31,6 +34,7 @@ fn golden_hashes_match_bit_for_bit() {
         6 * METHODS.len()
             + haptic::TOUCHES.len() * haptic::METHODS.len()
             + 2 * fixed_golden::METHODS.len()
+            + 2
     );
     // Each run must reproduce its line, and must have moved the mesh (a hash of a state at
     // rest would prove nothing about the integrator).
@@ -124,6 +128,22 @@ fn golden_hashes_match_bit_for_bit() {
         let moved = fx.state.max_displacement(&fx.fixed.mesh());
         check("fixed_tet", name, hash, moved, 1.0e-7);
     }
+    // The device port's rows: the let-go, controller off and on. Each must have moved the
+    // device, and the two must differ (the controller acted).
+    let lobe = Lobe::new();
+    let mut port = Vec::new();
+    for (name, controller) in [
+        ("let_go_off", Controller::Off),
+        ("let_go_on", Controller::On),
+    ] {
+        let (_, trace) = Rig::let_go(&lobe, controller);
+        let z: Vec<f64> = trace.position.iter().map(|p| p[2]).collect();
+        let moved = z.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+            - z.iter().cloned().fold(f64::INFINITY, f64::min);
+        check("port", name, trace.hash(), moved as f32, 1.0e-3);
+        port.push(trace.hash());
+    }
+    assert_ne!(port[0], port[1]);
 }
 
 /// The haptic scenario is the loop it claims: every tick's touch and step succeed, the probe

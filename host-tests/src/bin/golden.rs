@@ -4,11 +4,14 @@
 //! Regenerate after a deliberate change of results:
 //! `cargo run -q -p springmesh-host-tests --bin golden > host-tests/golden/hashes.txt`
 
+use springmesh::port::Controller;
+use springmesh_host_tests::device::Rig;
 use springmesh_host_tests::fixed_golden::{self, FixedScenario};
 use springmesh_host_tests::golden::{
     self, ContactScenario, LobeScenario, SquareScenario, TetScenario, METHODS,
 };
 use springmesh_host_tests::haptic::{self, Haptic};
+use springmesh_host_tests::surface::Lobe;
 
 /// Prints the golden hashes of every scenario and integrator, as host-tests/golden/hashes.txt holds them.
 #[derive(clap::Parser)]
@@ -59,5 +62,15 @@ fn main() {
     for (name, method) in fixed_golden::METHODS {
         let h = fixed_golden::tet(&mut fx, method).expect("fixed tetrahedral scenario failed");
         println!("hash fixed_tet {name} {h:016x}");
+    }
+    // The device port, closed through the simulated device and hand (host only: the device
+    // is integrated in f64): the passivity tests' let-go, controller off and on.
+    let lobe = Lobe::new();
+    for (name, controller) in [
+        ("let_go_off", Controller::Off),
+        ("let_go_on", Controller::On),
+    ] {
+        let (_, trace) = Rig::let_go(&lobe, controller);
+        println!("hash port {name} {:016x}", trace.hash());
     }
 }
