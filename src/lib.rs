@@ -63,7 +63,10 @@
 //!   Cortex-M4F.
 //! - [`stability`]: safe step bounds (Gershgorin) for each integrator and for a haptic
 //!   coupling.
-//! - [`probe`]: the haptic tool: tool position in, a bounded force out, every tick.
+//! - [`probe`]: the haptic tool: tool position in, a bounded force out, every tick; it
+//!   touches the nodes or, through [`contact`], the surface between them.
+//! - [`port`]: the probe's device port: a passivity observer and controller that keep the
+//!   sampled, delayed loop through the device from giving out energy, and Colgate's condition.
 //! - [`integrate`]: the [`Integrator`] contract and the seven integrators: explicit Euler,
 //!   semi-implicit Euler, Stormer Verlet, position Verlet, implicit Euler, PBD and XPBD.
 //! - [`model`]: [`Model`], the three parts in one value.
