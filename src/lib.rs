@@ -113,6 +113,7 @@
 //! loop, the forces equal to f32 rounding ([`lengths`]).
 #![no_std]
 #![deny(missing_docs)]
+#![deny(missing_debug_implementations)]
 #![deny(unsafe_code)]
 #![forbid(unsafe_op_in_unsafe_fn)]
 

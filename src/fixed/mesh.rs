@@ -11,6 +11,7 @@ use crate::mesh::Mesh;
 /// A spring in fixed point: 12 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct FixedSpring {
     /// First node, as the byte offset of its 36-byte record in the state: 36 times its index
     /// (so a node index is at most 1,819).
@@ -44,6 +45,7 @@ impl FixedSpring {
 /// pinned node. 4 bytes, read by the node pass as one word.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct FixedWeight {
     /// `dt^2 / (2 m)` in the mesh's units times 2^16: below 2^16, the lightest node's at
     /// least 2^15 and every free node's at least 2^8; 0 when pinned. One scale for the whole
@@ -389,3 +391,17 @@ fn weight(w: f32, unit: i32) -> Option<FixedWeight> {
         free: 0xffff,
     })
 }
+
+crate::summary::summary!("FixedMesh", impl['a] FixedMesh<'a>, |m| {
+    nodes: m.weights.len(),
+    springs: m.springs.len(),
+    shift: m.shift,
+    dt: m.dt,
+});
+
+crate::summary::summary!("FixedBuffer", impl[const N: usize, const S: usize] FixedBuffer<N, S>, |b| {
+    nodes: b.nodes,
+    springs: b.spring_count,
+    node_capacity: N,
+    spring_capacity: S,
+});

@@ -262,3 +262,10 @@ impl<const N: usize, const S: usize> FixedState<N, S> {
         short
     }
 }
+
+crate::summary::summary!("FixedState", impl[const N: usize, const S: usize] FixedState<N, S>, |s| {
+    nodes: s.nodes,
+    springs: s.springs,
+    node_capacity: N,
+    spring_capacity: S,
+});

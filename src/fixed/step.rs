@@ -11,6 +11,7 @@ use crate::error::{Error, Param};
 
 /// A point force on a node, in the mesh's force units ([`FixedMesh::force`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct FixedForce {
     /// The node.
     pub node: u16,

@@ -850,3 +850,9 @@ crate::summary::summary!("TetMesh", impl['a] TetMesh<'a>, |m| {
     nodes: m.nodes.len(),
     tetrahedra: m.tetrahedra.len(),
 });
+
+crate::summary::summary!("IndexedTetMesh", impl['a] IndexedTetMesh<'a>, |m| {
+    nodes: m.mesh.nodes.len(),
+    tetrahedra: m.mesh.tetrahedra.len(),
+    incidences: m.incident.len(),
+});
