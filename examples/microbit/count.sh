@@ -30,7 +30,7 @@ python3 ../mps-cores/pair.py target/counts/m0.out target/counts/m0.hits > target
 cat reports/instructions.md
 python3 - <<'PY'
 import pathlib, re
-readme = pathlib.Path("../../README.md")
+readme = pathlib.Path("../../docs/fixed-point.md")
 text = readme.read_text()
 body = pathlib.Path("reports/instructions.md").read_text()
 text = re.sub(r"(<!-- microbit-report -->\n).*?(<!-- /microbit-report -->)",

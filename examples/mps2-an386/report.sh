@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Writes reports/size.md, reports/stack.md and reports/instructions.md from the firmware builds
-# and a QEMU run, and puts them into the README between their markers.
+# and a QEMU run, and puts them into docs/ between their markers.
 #   bash examples/mps2-an386/report.sh
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -126,11 +126,11 @@ elf=target/thumbv7em-none-eabihf/release/springmesh-mps2-an386
 
 python3 - <<'PY'
 import re, pathlib
-readme = pathlib.Path("../../README.md")
+readme = pathlib.Path("../../docs/performance.md")
 text = readme.read_text()
 for name in ("size", "stack", "instructions"):
     body = pathlib.Path(f"reports/{name}.md").read_text()
     text = re.sub(rf"(<!-- {name}-report -->\n).*?(<!-- /{name}-report -->)", lambda m: m.group(1) + body + m.group(2), text, flags=re.S)
 readme.write_text(text)
 PY
-echo "wrote reports/size.md, stack.md and instructions.md, and the README's copies"
+echo "wrote reports/size.md, stack.md and instructions.md, and the copies in docs/"

@@ -3,7 +3,7 @@
 # peak stack from the reset stack pointer, instructions against QEMU's budget and modelled
 # cycles of every haptic tick) from the firmware's builds and a QEMU run with the
 # instruction-counting plugin, and puts it, with examples/mps-cores' reports/cores.md if
-# present, into the README between their markers.
+# present, into docs/ between their markers.
 #   bash examples/stm32f405/report.sh        (PLUGIN=path/libmarker.so to use a built one)
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -69,7 +69,7 @@ cat reports/stm32f405.md
 
 python3 - <<'PY'
 import pathlib, re
-readme = pathlib.Path("../../README.md")
+readme = pathlib.Path("../../docs/firmware.md")
 text = readme.read_text()
 for name, path in (("stm32f405", "reports/stm32f405.md"), ("cores", "../mps-cores/reports/cores.md")):
     p = pathlib.Path(path)
@@ -79,4 +79,4 @@ for name, path in (("stm32f405", "reports/stm32f405.md"), ("cores", "../mps-core
                       lambda m: m.group(1) + body + m.group(2), text, flags=re.S)
 readme.write_text(text)
 PY
-echo "wrote reports/stm32f405.md and the README's copies"
+echo "wrote reports/stm32f405.md and the copies in docs/"

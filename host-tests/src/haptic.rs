@@ -8,7 +8,7 @@
 //! meshed) is sized for that loop. Its stability bound (`stability::bounds`) allows position
 //! Verlet steps up to 1.5 ms, where the 840-node sample lobe's allows 0.28 ms; and a step of it
 //! is a fraction of the 168,000 cycles a millisecond at 168 MHz, where the sample's takes
-//! three milliseconds (the README's cycle table).
+//! three milliseconds (the cycle table in docs/firmware.md).
 
 use springmesh::contact::Boundary;
 use springmesh::integrate::Refined;

@@ -327,7 +327,7 @@ fn proxy_slide_turns_smoothly_across_edges() {
 /// there: it too feels its surface at every grid point (the first force within 0.1 mm of it,
 /// a force 4 mm in). Its forces are printed beside the coarse lobe's, not bound to them: the
 /// reaction patch scales with the elements (`contact::proxy::PATCH`), so the coarse lobe
-/// feels stiffer, and the 20% does not hold (see the README's haptic section).
+/// feels stiffer, and the 20% does not hold (see docs/haptics.md).
 #[test]
 fn proxy_the_fine_lobe_feels_its_surface_too() {
     use springmesh_host_tests::golden::lobe;

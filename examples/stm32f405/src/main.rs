@@ -12,7 +12,7 @@
 //! before SysTick starts so that the handlers' frames count.
 //!
 //! SysTick, not TIM2: QEMU 7.2's TIM2 model arms each update about the elapsed time late, so
-//! it cannot keep 1 kHz (see the README).
+//! it cannot keep 1 kHz (see docs/firmware.md).
 //!
 //! `cargo run --release` in this folder runs it under QEMU's netduinoplus2; `cargo hw` flashes
 //! a board through a debug probe (see `.cargo/config.toml`).
@@ -161,7 +161,7 @@ fn main() -> ! {
 /// refined step alone takes 54,704 instructions of the 62,500 a millisecond holds under QEMU
 /// at 16 ns an instruction, and the proxy's touch (up to about 18,000) would pass them, so
 /// that loop's hash is computed untimed (QEMU counts instructions, not the chip's cycles:
-/// the README's report).
+/// the report in docs/firmware.md).
 fn timed(touch: haptic::Touch, method: usize) -> bool {
     !(touch == haptic::Touch::Surface && method == 1)
 }
