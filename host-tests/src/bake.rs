@@ -34,9 +34,30 @@ impl Pins {
     }
 }
 
+/// The stack (bytes) a build runs on: `Model::new()` is made there before it moves into its
+/// box, and a `BakeModel` is megabytes, more than a test thread's 2 MiB.
+const BUILD_STACK: usize = 64 << 20;
+
 /// Builds `mesh` with `material` at run time, the way the firmware would without baking, and
-/// pins the nodes `pins` names.
+/// pins the nodes `pins` names. On a thread of its own with a stack of [`BUILD_STACK`].
 pub fn build(
+    mesh: &Imported,
+    material: &Material,
+    pins: Pins,
+) -> Result<Box<BakeModel>, springmesh::Error> {
+    std::thread::scope(|s| {
+        let builder = std::thread::Builder::new()
+            .name("bake".into())
+            .stack_size(BUILD_STACK)
+            .spawn_scoped(s, || build_here(mesh, material, pins))
+            .expect("the system refused a thread for the build");
+        builder
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+    })
+}
+
+fn build_here(
     mesh: &Imported,
     material: &Material,
     pins: Pins,
