@@ -2,7 +2,9 @@
 //! reproduction of the seed paper (`scenario`, `experiments`, `reference`, `svg`, and the
 //! `reproduce` program).
 
-pub mod bake;
+/// The baker's layers, from the `springmesh-bake` crate, where the tests and the reproduction
+/// have always found them.
+pub use springmesh_bake::{bake, homogenize, import, parse_args, stiffness};
 pub mod c_ffi;
 pub mod c_step;
 pub mod device;
@@ -11,29 +13,16 @@ pub mod fixed_golden;
 pub mod forces;
 pub mod golden;
 pub mod haptic;
-pub mod homogenize;
-pub mod import;
 pub mod lattice;
 pub mod reference;
 pub mod report;
 pub mod scenario;
-pub mod stiffness;
 pub mod stretch;
 pub mod surface;
 pub mod svg;
 pub mod table;
 
 use springmesh::{Model, Vec3};
-
-/// The command line parsed as `T` says, the way every program here reads it: `--help` and
-/// `--version` print and exit 0; a bad argument prints clap's message and exits 1.
-pub fn parse_args<T: clap::Parser>() -> T {
-    T::try_parse().unwrap_or_else(|e| {
-        let code = if e.use_stderr() { 1 } else { 0 };
-        let _ = e.print();
-        std::process::exit(code)
-    })
-}
 
 /// How far a probe's device force `device` (N), less its port's damper, and its mesh forces are
 /// from summing to zero:

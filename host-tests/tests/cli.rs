@@ -1,5 +1,5 @@
-//! The programs' command lines: `--help` works everywhere, a bad argument is one readable
-//! error and exit 1, and a refused bake writes nothing.
+//! The host programs' command lines: `--help` works everywhere and a bad argument is one
+//! readable error and exit 1 (the baker's are in `bake/tests/cli.rs`).
 
 use std::process::Command;
 
@@ -12,11 +12,10 @@ fn run(bin: &str, args: &[&str]) -> (i32, String, String) {
     )
 }
 
-const PROGRAMS: [&str; 5] = [
+const PROGRAMS: [&str; 4] = [
     env!("CARGO_BIN_EXE_golden"),
     env!("CARGO_BIN_EXE_state_timing"),
     env!("CARGO_BIN_EXE_bench_table"),
-    env!("CARGO_BIN_EXE_bake"),
     env!("CARGO_BIN_EXE_reproduce"),
 ];
 
@@ -30,57 +29,6 @@ fn cli_every_program_takes_help_and_refuses_a_bad_argument() {
         assert_eq!(code, 1, "{bin} --no-such-flag: {stderr}");
         assert!(stderr.contains("--no-such-flag"), "{bin}: {stderr}");
     }
-}
-
-fn data(name: &str) -> String {
-    format!("{}/data/{name}", env!("CARGO_MANIFEST_DIR"))
-}
-
-#[test]
-fn cli_bake_refuses_an_unknown_material_by_listing_the_presets_and_writes_nothing() {
-    let out = std::env::temp_dir().join(format!("springmesh-cli-{}.rs", std::process::id()));
-    let _ = std::fs::remove_file(&out);
-    let (code, _, stderr) = run(
-        env!("CARGO_BIN_EXE_bake"),
-        &[
-            "--tetgen",
-            &data("lobe_coarse.1"),
-            "--material",
-            "kidney",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-    );
-    assert_eq!(code, 1, "{stderr}");
-    assert!(
-        stderr.contains("liver") && stderr.contains("gallbladder"),
-        "{stderr}"
-    );
-    assert!(!out.exists());
-}
-
-/// Every node pinned: a rigid mesh, baked without a panic (its step is not timed).
-#[test]
-fn cli_bake_of_a_mesh_pinned_everywhere_does_not_panic() {
-    let out = std::env::temp_dir().join(format!("springmesh-pinned-{}.rs", std::process::id()));
-    let (code, stdout, stderr) = run(
-        env!("CARGO_BIN_EXE_bake"),
-        &[
-            "--tetgen",
-            &data("lobe_coarse.1"),
-            "--material",
-            "liver",
-            "--pin-z-below",
-            "1",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-    );
-    assert_eq!(code, 0, "{stderr}");
-    assert!(stdout.contains("139 pinned"), "{stdout}");
-    assert!(out.exists());
-    assert!(!out.with_extension("rs.part").exists());
-    let _ = std::fs::remove_file(&out);
 }
 
 /// `reproduce --out` naming a file, not a folder: one line, exit 1.

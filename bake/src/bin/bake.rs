@@ -1,7 +1,7 @@
 //! Bakes a tetrahedral mesh file and a material into a Rust source file of `static` tables.
 //!
 //! ```text
-//! cargo run -q --release -p springmesh-host-tests --bin bake -- \
+//! cargo run -q --release -p springmesh-bake -- \
 //!     (--tetgen BASE | --gmsh FILE.msh) --material liver|gallbladder|E,RHO \
 //!     [--poissons-ratio NU] [--pin-x-below X] [--pin-z-below Z] [--no-reorder] --out FILE.rs
 //! ```
@@ -11,8 +11,8 @@
 
 use clap::Parser;
 use springmesh::{Material, PositionVerlet};
-use springmesh_host_tests::bake;
-use springmesh_host_tests::import::{self, Imported, Limits};
+use springmesh_bake::bake;
+use springmesh_bake::import::{self, Imported, Limits};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -111,7 +111,7 @@ fn pinned_rule(p: bake::Pins) -> String {
 
 fn main() {
     let raw: Vec<String> = std::env::args().skip(1).collect();
-    let args: Args = springmesh_host_tests::parse_args();
+    let args: Args = springmesh_bake::parse_args();
     let material = match args.poissons_ratio {
         Some(nu) => args.material.with_poissons_ratio(nu).with_volume_term(),
         None => args.material,
@@ -150,7 +150,7 @@ fn main() {
     let model = bake::build(&reordered, &material, pins)
         .unwrap_or_else(|e| fail(format!("build failed: {e}")));
     let provenance = format!(
-        "Baked by `cargo run -q --release -p springmesh-host-tests --bin bake -- {}`: do not edit.\nSource: {source}; {} nodes, {} tetrahedra ({} reoriented on import), {}.\nMaterial: {material:?}; nodes with {} pinned.",
+        "Baked by `cargo run -q --release -p springmesh-bake -- {}`: do not edit.\nSource: {source}; {} nodes, {} tetrahedra ({} reoriented on import), {}.\nMaterial: {material:?}; nodes with {} pinned.",
         raw.join(" "),
         mesh.nodes.len(),
         mesh.tetrahedra.len(),
