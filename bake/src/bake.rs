@@ -11,12 +11,14 @@ use std::fmt::Write;
 /// Capacity of the host model the baker builds in (nodes, springs, tetrahedra).
 pub type BakeModel = Model<8192, 65_536, 32_768>;
 
-/// Which nodes a bake pins: those whose x (m) is below `x_below` or whose z (m) is below
+/// Which nodes a bake pins: those whose x, y or z (m) is below `x_below`, `y_below` or
 /// `z_below` (an organ held at one end, or lying in a cradle).
 #[derive(Clone, Copy, Debug)]
 pub struct Pins {
     /// Pin below this x (m); `-inf` for none.
     pub x_below: f32,
+    /// Pin below this y (m); `-inf` for none.
+    pub y_below: f32,
     /// Pin below this z (m); `-inf` for none.
     pub z_below: f32,
 }
@@ -25,12 +27,13 @@ impl Pins {
     /// No node pinned.
     pub const NONE: Pins = Pins {
         x_below: f32::NEG_INFINITY,
+        y_below: f32::NEG_INFINITY,
         z_below: f32::NEG_INFINITY,
     };
 
     /// Whether a node at rest position `p` (m) is pinned.
     pub fn holds(&self, p: springmesh::Vec3) -> bool {
-        p.x < self.x_below || p.z < self.z_below
+        p.x < self.x_below || p.y < self.y_below || p.z < self.z_below
     }
 }
 
@@ -49,11 +52,14 @@ pub fn build(
         let builder = std::thread::Builder::new()
             .name("bake".into())
             .stack_size(BUILD_STACK)
-            .spawn_scoped(s, || build_here(mesh, material, pins))
-            .expect("the system refused a thread for the build");
-        builder
-            .join()
-            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            .spawn_scoped(s, || build_here(mesh, material, pins));
+        match builder {
+            Ok(b) => b
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+            // No thread: build here, on the caller's stack.
+            Err(_) => build_here(mesh, material, pins),
+        }
     })
 }
 

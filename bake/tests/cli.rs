@@ -74,3 +74,99 @@ fn cli_bake_of_a_mesh_pinned_everywhere_does_not_panic() {
     assert!(!out.with_extension("rs.part").exists());
     let _ = std::fs::remove_file(&out);
 }
+
+/// A body 68 m across (the coarse lobe's file read as if in mm, scaled by 1000) is refused
+/// with the hint, and nothing is written; `--force` bakes it.
+#[test]
+fn cli_bake_refuses_a_body_over_a_metre_unless_forced() {
+    let out = std::env::temp_dir().join(format!("springmesh-big-{}.rs", std::process::id()));
+    let _ = std::fs::remove_file(&out);
+    let lobe = data("lobe_coarse.1");
+    let args = |extra: &[&'static str]| {
+        let mut a = vec!["--tetgen", &lobe, "--material", "liver", "--scale", "1000"];
+        a.extend_from_slice(extra);
+        a.extend_from_slice(&["--out", out.to_str().unwrap()]);
+        a.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let refused = args(&[]);
+    let refused: Vec<&str> = refused.iter().map(String::as_str).collect();
+    let (code, _, stderr) = run(env!("CARGO_BIN_EXE_bake"), &refused);
+    assert_eq!(code, 1, "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("67.6770 x 48.7460 x 32.0000 m"), "{stderr}");
+    assert!(
+        stderr.contains("--scale 0.001") && stderr.contains("--force"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    let forced = args(&["--force"]);
+    let forced: Vec<&str> = forced.iter().map(String::as_str).collect();
+    let (code, stdout, stderr) = run(env!("CARGO_BIN_EXE_bake"), &forced);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("bounding box 67.6770 x 48.7460 x 32.0000 m"),
+        "{stdout}"
+    );
+    assert!(out.exists());
+    let _ = std::fs::remove_file(&out);
+}
+
+/// What a bake prints of the body: its box, its mass and its stable step; and a pin by y.
+#[test]
+fn cli_bake_prints_the_body_and_pins_by_y() {
+    let out = std::env::temp_dir().join(format!("springmesh-y-{}.rs", std::process::id()));
+    let (code, stdout, stderr) = run(
+        env!("CARGO_BIN_EXE_bake"),
+        &[
+            "--tetgen",
+            &data("lobe_coarse.1"),
+            "--material",
+            "liver",
+            "--pin-y-below",
+            "-0.02",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("bounding box 0.0677 x 0.0487 x 0.0320 m")
+            && stdout.contains("mass 0.0602 kg"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("stable position Verlet step "), "{stdout}");
+    let pinned: usize = stdout
+        .split(" pinned")
+        .next()
+        .and_then(|s| s.rsplit(", ").next())
+        .and_then(|n| n.parse().ok())
+        .expect("a pinned count");
+    assert!(pinned > 0 && pinned < 139, "{stdout}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains("nodes with y < -0.02 m pinned"),
+        "{}",
+        &text[..400]
+    );
+    let _ = std::fs::remove_file(&out);
+}
+
+/// A scale that is not a positive number is refused by name.
+#[test]
+fn cli_bake_refuses_a_scale_of_zero() {
+    let (code, _, stderr) = run(
+        env!("CARGO_BIN_EXE_bake"),
+        &[
+            "--tetgen",
+            &data("lobe_coarse.1"),
+            "--material",
+            "liver",
+            "--scale",
+            "0",
+            "--out",
+            "/nonexistent/x.rs",
+        ],
+    );
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("--scale 0"), "{stderr}");
+}

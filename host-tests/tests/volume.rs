@@ -384,7 +384,7 @@ fn volume_tetgen_bar_takes_the_materials_youngs_modulus_and_poissons_ratio() {
         };
         let pins = bake::Pins {
             x_below: 1.0e-4,
-            z_below: f32::NEG_INFINITY,
+            ..bake::Pins::NONE
         };
         let mut m = bake::build(&mesh, &material, pins).unwrap();
         let rest = m.rest_positions().to_vec();

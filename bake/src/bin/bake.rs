@@ -3,11 +3,14 @@
 //! ```text
 //! cargo run -q --release -p springmesh-bake -- \
 //!     (--tetgen BASE | --gmsh FILE.msh) --material liver|gallbladder|E,RHO \
-//!     [--poissons-ratio NU] [--pin-x-below X] [--pin-z-below Z] [--no-reorder] --out FILE.rs
+//!     [--poissons-ratio NU] [--pin-x-below X] [--pin-y-below Y] [--pin-z-below Z] \
+//!     [--scale S] [--force] [--no-reorder] --out FILE.rs
 //! ```
-//! `BASE` names `BASE.node` and `BASE.ele`; `E` in Pa, `RHO` in kg/m^3, `X` and `Z` in m. Prints the
-//! counts, the bandwidth and the host step time before and after reordering, and the size of
-//! each table in flash.
+//! `BASE` names `BASE.node` and `BASE.ele`; `E` in Pa, `RHO` in kg/m^3, `X`, `Y` and `Z` in m.
+//! A body outside 1 mm to 1 m across is refused unless `--force`: its file is most likely in
+//! other units (`--scale 0.001` for mm). Prints the counts, the bounding box, the mass, the
+//! stable step, the bandwidth and the host step time before and after reordering, and the
+//! size of each table in flash.
 
 use clap::Parser;
 use springmesh::{Material, PositionVerlet};
@@ -41,9 +44,20 @@ struct Args {
     /// Pin every node whose x (m) is below this.
     #[arg(long, value_name = "X", allow_negative_numbers = true, default_value_t = f32::NEG_INFINITY)]
     pin_x_below: f32,
+    /// Pin every node whose y (m) is below this.
+    #[arg(long, value_name = "Y", allow_negative_numbers = true, default_value_t = f32::NEG_INFINITY)]
+    pin_y_below: f32,
     /// Pin every node whose z (m) is below this.
     #[arg(long, value_name = "Z", allow_negative_numbers = true, default_value_t = f32::NEG_INFINITY)]
     pin_z_below: f32,
+    /// Multiply the file's coordinates by this to get metres (0.001 for a file in mm); the
+    /// pins are in metres, after it.
+    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    scale: f32,
+    /// Bake a body larger than 1 m or smaller than 1 mm across, which is refused otherwise
+    /// (its file is most likely in other units: see --scale).
+    #[arg(long)]
+    force: bool,
     /// Keep the file's node order (no reverse Cuthill-McKee).
     #[arg(long)]
     no_reorder: bool,
@@ -99,17 +113,52 @@ fn step_time(m: &bake::BakeModel) -> Option<f64> {
     times.get(2).copied()
 }
 
-/// The pin rule as the provenance line states it: `x < X m`, `z < Z m` or both.
+/// The pin rule as the provenance line states it: `x < X m`, `z < Z m`, both, ...
 fn pinned_rule(p: bake::Pins) -> String {
-    let z = format!("z < {} m", p.z_below);
-    match (p.x_below.is_finite(), p.z_below.is_finite()) {
-        (false, true) => z,
-        (true, true) => format!("x < {} m or {z}", p.x_below),
-        _ => format!("x < {} m", p.x_below),
+    let rules: Vec<String> = [("x", p.x_below), ("y", p.y_below), ("z", p.z_below)]
+        .iter()
+        .filter(|(_, v)| v.is_finite())
+        .map(|(axis, v)| format!("{axis} < {v} m"))
+        .collect();
+    if rules.is_empty() {
+        "x < -inf m".into()
+    } else {
+        rules.join(" or ")
     }
 }
 
+/// The smallest and largest corner (m) of the nodes' bounding box.
+fn bounds(nodes: &[[f32; 3]]) -> ([f32; 3], [f32; 3]) {
+    nodes.iter().fold(
+        ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
+        |(lo, hi), p| {
+            (
+                [lo[0].min(p[0]), lo[1].min(p[1]), lo[2].min(p[2])],
+                [hi[0].max(p[0]), hi[1].max(p[1]), hi[2].max(p[2])],
+            )
+        },
+    )
+}
+
+/// The sizes a body in metres is taken to be, across its bounding box (m).
+const SIZE_RANGE: (f32, f32) = (1.0e-3, 1.0);
+
+/// The stack (bytes) the bake runs on: the model it times is cloned there, megabytes in a
+/// build without optimisation.
+const STACK: usize = 256 << 20;
+
 fn main() {
+    let baker = std::thread::Builder::new()
+        .name("bake".into())
+        .stack_size(STACK)
+        .spawn(bake_it)
+        .unwrap_or_else(|e| fail(format!("no thread for the bake: {e}")));
+    if baker.join().is_err() {
+        fail("the bake failed: a bug, please report it with the command line");
+    }
+}
+
+fn bake_it() {
     let raw: Vec<String> = std::env::args().skip(1).collect();
     let args: Args = springmesh_bake::parse_args();
     let material = match args.poissons_ratio {
@@ -120,9 +169,13 @@ fn main() {
     let out = args.out;
     let pins = bake::Pins {
         x_below: args.pin_x_below,
+        y_below: args.pin_y_below,
         z_below: args.pin_z_below,
     };
-    let (mesh, source): (Imported, String) = match (&args.tetgen, &args.gmsh) {
+    if !(args.scale.is_finite() && args.scale > 0.0) {
+        fail(format!("--scale {}: must be a positive number", args.scale));
+    }
+    let (mut mesh, source): (Imported, String) = match (&args.tetgen, &args.gmsh) {
         (Some(base), _) => {
             let (n, e) = (
                 PathBuf::from(format!("{base}.node")),
@@ -139,6 +192,19 @@ fn main() {
         ),
         (None, None) => fail("give --tetgen or --gmsh"),
     };
+    for p in &mut mesh.nodes {
+        *p = p.map(|c| c * args.scale);
+    }
+    let (lo, hi) = bounds(&mesh.nodes);
+    let extent = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+    let across = extent[0].max(extent[1]).max(extent[2]);
+    let size = format!("{:.4} x {:.4} x {:.4} m", extent[0], extent[1], extent[2]);
+    if !args.force && !(SIZE_RANGE.0..=SIZE_RANGE.1).contains(&across) {
+        fail(format!(
+            "the body is {size} across, outside {} to {} m: if the file is in mm give --scale 0.001 (or --scale to metres from its units), or --force to bake it as it is",
+            SIZE_RANGE.0, SIZE_RANGE.1
+        ));
+    }
     let reorder = !args.no_reorder;
     let reordered = if reorder {
         import::reverse_cuthill_mckee(&mesh)
@@ -187,6 +253,15 @@ fn main() {
         (Some(a), Some(b)) => println!("host position Verlet step: {:.2} us in file order, {:.2} us after reordering (median of 5 x 500 steps)", a * 1e6, b * 1e6),
         _ => println!("host position Verlet step: not timed (the mesh has no safe step)"),
     }
+    let mass: f64 = model.masses().iter().map(|&m| m as f64).sum();
+    let safe = model.clone().safe_step(&PositionVerlet);
+    println!(
+        "bounding box {size}, from ({}, {}, {}) m; mass {mass:.4} kg; stable position Verlet step {}",
+        lo[0],
+        lo[1],
+        lo[2],
+        safe.map_or("none (the mesh is rigid or too stiff for f32)".to_string(), |h| format!("{:.1} us", h * 1e6))
+    );
     let b = bake::table_bytes(&model);
     println!("flash: positions {} B, masses {} B, inverse masses {} B, springs {} B, tetrahedra {} B, boundary {} B; {} B in all", b[0], b[1], b[2], b[3], b[4], b[5], b.iter().sum::<usize>());
     println!("wrote {}", out.display());
