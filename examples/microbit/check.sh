@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 golden=../../host-tests/golden/hashes.txt
-elf=target/thumbv6m-none-eabi/release/springmesh-microbit
+elf=${CARGO_TARGET_DIR:-target}/thumbv6m-none-eabi/release/springmesh-microbit
 
 cargo build -q --release
 out=$(timeout 600 cargo run -q --release | tr -d '\r')

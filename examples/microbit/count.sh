@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 plugin=${PLUGIN:-$(bash ../../host-tests/tools/qemu-insn-count/build.sh "$PWD/target/plugin" | tail -1)}
-elf=target/thumbv6m-none-eabi/release/springmesh-microbit
+elf=${CARGO_TARGET_DIR:-target}/thumbv6m-none-eabi/release/springmesh-microbit
 mkdir -p reports target/counts
 cargo build -q --release
 begin=$(arm-none-eabi-nm "$elf" | awk '$3=="count_begin"{print $1}')

@@ -4,6 +4,8 @@
 # links with no global allocator (it has none; the core names no alloc).
 set -euo pipefail
 cd "$(dirname "$0")"
+# Scratch files stay here; the builds go to CARGO_TARGET_DIR when it is set.
+mkdir -p target
 golden=../../host-tests/golden/hashes.txt
 
 echo "== firmware under QEMU (mps2-an386, Cortex-M4F)"
@@ -19,13 +21,13 @@ echo "firmware hashes equal the host's golden rows of its scenarios ($(echo "$ou
 echo "$out" | grep '^instructions ' > target/instructions.txt
 
 echo "== stack: every frame under 1 KiB, and the painted peaks reported"
-python3 frames.py target/thumbv7em-none-eabihf/release/springmesh-mps2-an386 --top 3 --limit 1024
+python3 frames.py ${CARGO_TARGET_DIR:-target}/thumbv7em-none-eabihf/release/springmesh-mps2-an386 --top 3 --limit 1024
 echo "$out" | grep -q '^stack step lobe position_verlet '
 echo "no stack frame over 1024 bytes"
 
 echo "== every integrator and probe starts as zero bits: their statics need no load image"
 cargo build -q --release --bin size --features lobe
-data=$(arm-none-eabi-size -A target/thumbv7em-none-eabihf/release/size | awk '$1==".data"{print $2}')
+data=$(arm-none-eabi-size -A ${CARGO_TARGET_DIR:-target}/thumbv7em-none-eabihf/release/size | awk '$1==".data"{print $2}')
 [ "$data" = 0 ] || { echo ".data holds $data bytes: a static of the kernel's types is not all zero" >&2; exit 1; }
 echo ".data is empty with every integrator's static"
 

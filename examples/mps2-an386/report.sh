@@ -4,6 +4,8 @@
 #   bash examples/mps2-an386/report.sh
 set -euo pipefail
 cd "$(dirname "$0")"
+# Scratch files stay here; the builds go to CARGO_TARGET_DIR when it is set.
+mkdir -p target
 mkdir -p reports
 
 # .text .rodata .data .bss of an ELF, in bytes.
@@ -22,7 +24,7 @@ sections() {
       [ "$mesh" = 200 ] && feats=${feats/mesh-200/}
       feats=${feats#,}
       cargo build -q --release --bin size ${feats:+--features $feats}
-      read -r text rodata data bss < <(sections target/thumbv7em-none-eabihf/release/size)
+      read -r text rodata data bss < <(sections ${CARGO_TARGET_DIR:-target}/thumbv7em-none-eabihf/release/size)
       label=$([ "$set" = only-verlet ] && echo "position Verlet" || echo "all nine")
       echo "| $dims | $n | $s | $label | $((text + rodata + data)) B | $((data + bss)) B |"
     done
@@ -30,7 +32,7 @@ sections() {
   for set in only-verlet all; do
     feats="lobe"; [ "$set" = only-verlet ] && feats="$feats,only-verlet"
     cargo build -q --release --bin size --features $feats
-    read -r text rodata data bss < <(sections target/thumbv7em-none-eabihf/release/size)
+    read -r text rodata data bss < <(sections ${CARGO_TARGET_DIR:-target}/thumbv7em-none-eabihf/release/size)
     label=$([ "$set" = only-verlet ] && echo "position Verlet" || echo "all nine")
     echo "| baked lobe (flash tables) | 840 | 4674 | $label | $((text + rodata + data)) B | $((data + bss)) B |"
     [ "$set" = only-verlet ] && lobe_ram=$((data + bss))
@@ -49,13 +51,13 @@ sections() {
   echo "| step | flash with its callees | within 2 KiB |"
   echo "|---|---:|---|"
   cargo build -q --release --bin size --features lobe,only-none
-  read -r t0 r0 d0 _ < <(sections target/thumbv7em-none-eabihf/release/size)
+  read -r t0 r0 d0 _ < <(sections ${CARGO_TARGET_DIR:-target}/thumbv7em-none-eabihf/release/size)
   base=$((t0 + r0 + d0))
   for pair in explicit:explicit_euler semi:semi_implicit_euler stormer:stormer_verlet verlet:position_verlet \
               semi-refined:semi_implicit_euler_refined verlet-refined:position_verlet_refined; do
     f=${pair%%:*}; name=${pair#*:}
     cargo build -q --release --bin size --features lobe,only-$f
-    read -r t r d _ < <(sections target/thumbv7em-none-eabihf/release/size)
+    read -r t r d _ < <(sections ${CARGO_TARGET_DIR:-target}/thumbv7em-none-eabihf/release/size)
     bytes=$((t + r + d - base))
     echo "| $name | $bytes B | $([ $bytes -le 2048 ] && echo yes || echo no) |"
   done
@@ -66,7 +68,7 @@ sections() {
   echo
   echo "| frame (bytes) | function |"
   echo "|---:|---|"
-  python3 frames.py target/thumbv7em-none-eabihf/release/springmesh-mps2-an386 --top 8 |
+  python3 frames.py ${CARGO_TARGET_DIR:-target}/thumbv7em-none-eabihf/release/springmesh-mps2-an386 --top 8 |
     awk '{f=$1; $1=""; sub(/^ /, ""); printf "| %s | `%s` |\n", f, $0}'
 } > reports/size.md
 
@@ -81,7 +83,7 @@ out=$(timeout 900 cargo run -q --release --bin springmesh-mps2-an386)
   echo
 } > reports/stack.md
 echo "$out" | grep '^instructions ' > target/instructions.txt
-elf=target/thumbv7em-none-eabihf/release/springmesh-mps2-an386
+elf=${CARGO_TARGET_DIR:-target}/thumbv7em-none-eabihf/release/springmesh-mps2-an386
 {
   echo "Instructions of one step on six meshes of 1.0 to 5.3 springs a node, counted exactly under QEMU"
   echo "(\`-icount shift=6\`: SysTick ticks x 40 / 64), fitted as \`instructions = a springs + b nodes + c\`"

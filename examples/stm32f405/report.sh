@@ -7,6 +7,8 @@
 #   bash examples/stm32f405/report.sh        (PLUGIN=path/libmarker.so to use a built one)
 set -euo pipefail
 cd "$(dirname "$0")"
+# Scratch files stay here; the builds go to CARGO_TARGET_DIR when it is set.
+mkdir -p target
 plugin=${PLUGIN:-$(bash ../../host-tests/tools/qemu-insn-count/build.sh "$PWD/target/plugin" | tail -1)}
 elf=${CARGO_TARGET_DIR:-target}/thumbv7em-none-eabihf/release/springmesh-stm32f405
 source sizes.sh
