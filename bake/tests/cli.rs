@@ -28,21 +28,27 @@ fn data(name: &str) -> String {
     format!("{}/../host-tests/data/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
+/// A file in the temporary folder for a test's bake, named for it, not there yet.
+fn out_file(name: &str) -> std::path::PathBuf {
+    let out = std::env::temp_dir().join(format!("springmesh-{name}-{}.rs", std::process::id()));
+    let _ = std::fs::remove_file(&out);
+    out
+}
+
+/// `bake --tetgen` of the coarse lobe with `flags`, written to `out`: (exit code, stdout,
+/// stderr).
+fn bake_lobe(flags: &[&str], out: &std::path::Path) -> (i32, String, String) {
+    let lobe = data("lobe_coarse.1");
+    let mut args = vec!["--tetgen", &lobe];
+    args.extend_from_slice(flags);
+    args.extend_from_slice(&["--out", out.to_str().unwrap()]);
+    run(env!("CARGO_BIN_EXE_bake"), &args)
+}
+
 #[test]
 fn cli_bake_refuses_an_unknown_material_by_listing_the_presets_and_writes_nothing() {
-    let out = std::env::temp_dir().join(format!("springmesh-cli-{}.rs", std::process::id()));
-    let _ = std::fs::remove_file(&out);
-    let (code, _, stderr) = run(
-        env!("CARGO_BIN_EXE_bake"),
-        &[
-            "--tetgen",
-            &data("lobe_coarse.1"),
-            "--material",
-            "kidney",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-    );
+    let out = out_file("cli");
+    let (code, _, stderr) = bake_lobe(&["--material", "kidney"], &out);
     assert_eq!(code, 1, "{stderr}");
     assert!(
         stderr.contains("liver") && stderr.contains("gallbladder"),
@@ -54,20 +60,8 @@ fn cli_bake_refuses_an_unknown_material_by_listing_the_presets_and_writes_nothin
 /// Every node pinned: a rigid mesh, baked without a panic (its step is not timed).
 #[test]
 fn cli_bake_of_a_mesh_pinned_everywhere_does_not_panic() {
-    let out = std::env::temp_dir().join(format!("springmesh-pinned-{}.rs", std::process::id()));
-    let (code, stdout, stderr) = run(
-        env!("CARGO_BIN_EXE_bake"),
-        &[
-            "--tetgen",
-            &data("lobe_coarse.1"),
-            "--material",
-            "liver",
-            "--pin-z-below",
-            "1",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-    );
+    let out = out_file("pinned");
+    let (code, stdout, stderr) = bake_lobe(&["--material", "liver", "--pin-z-below", "1"], &out);
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("139 pinned"), "{stdout}");
     assert!(out.exists());
@@ -79,18 +73,9 @@ fn cli_bake_of_a_mesh_pinned_everywhere_does_not_panic() {
 /// with the hint, and nothing is written; `--force` bakes it.
 #[test]
 fn cli_bake_refuses_a_body_over_a_metre_unless_forced() {
-    let out = std::env::temp_dir().join(format!("springmesh-big-{}.rs", std::process::id()));
-    let _ = std::fs::remove_file(&out);
-    let lobe = data("lobe_coarse.1");
-    let args = |extra: &[&'static str]| {
-        let mut a = vec!["--tetgen", &lobe, "--material", "liver", "--scale", "1000"];
-        a.extend_from_slice(extra);
-        a.extend_from_slice(&["--out", out.to_str().unwrap()]);
-        a.into_iter().map(String::from).collect::<Vec<_>>()
-    };
-    let refused = args(&[]);
-    let refused: Vec<&str> = refused.iter().map(String::as_str).collect();
-    let (code, _, stderr) = run(env!("CARGO_BIN_EXE_bake"), &refused);
+    let out = out_file("big");
+    let big = ["--material", "liver", "--scale", "1000"];
+    let (code, _, stderr) = bake_lobe(&big, &out);
     assert_eq!(code, 1, "{stderr}");
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
     assert!(stderr.contains("67.6770 x 48.7460 x 32.0000 m"), "{stderr}");
@@ -99,9 +84,7 @@ fn cli_bake_refuses_a_body_over_a_metre_unless_forced() {
         "{stderr}"
     );
     assert!(!out.exists());
-    let forced = args(&["--force"]);
-    let forced: Vec<&str> = forced.iter().map(String::as_str).collect();
-    let (code, stdout, stderr) = run(env!("CARGO_BIN_EXE_bake"), &forced);
+    let (code, stdout, stderr) = bake_lobe(&[&big[..], &["--force"]].concat(), &out);
     assert_eq!(code, 0, "{stderr}");
     assert!(
         stdout.contains("bounding box 67.6770 x 48.7460 x 32.0000 m"),
@@ -114,20 +97,9 @@ fn cli_bake_refuses_a_body_over_a_metre_unless_forced() {
 /// What a bake prints of the body: its box, its mass and its stable step; and a pin by y.
 #[test]
 fn cli_bake_prints_the_body_and_pins_by_y() {
-    let out = std::env::temp_dir().join(format!("springmesh-y-{}.rs", std::process::id()));
-    let (code, stdout, stderr) = run(
-        env!("CARGO_BIN_EXE_bake"),
-        &[
-            "--tetgen",
-            &data("lobe_coarse.1"),
-            "--material",
-            "liver",
-            "--pin-y-below",
-            "-0.02",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-    );
+    let out = out_file("y");
+    let (code, stdout, stderr) =
+        bake_lobe(&["--material", "liver", "--pin-y-below", "-0.02"], &out);
     assert_eq!(code, 0, "{stderr}");
     assert!(
         stdout.contains("bounding box 0.0677 x 0.0487 x 0.0320 m")
@@ -151,22 +123,12 @@ fn cli_bake_prints_the_body_and_pins_by_y() {
     let _ = std::fs::remove_file(&out);
 }
 
-/// A scale that is not a positive number is refused by name.
+/// A scale that is not a positive number is refused by name, and nothing is written.
 #[test]
 fn cli_bake_refuses_a_scale_of_zero() {
-    let (code, _, stderr) = run(
-        env!("CARGO_BIN_EXE_bake"),
-        &[
-            "--tetgen",
-            &data("lobe_coarse.1"),
-            "--material",
-            "liver",
-            "--scale",
-            "0",
-            "--out",
-            "/nonexistent/x.rs",
-        ],
-    );
+    let out = out_file("zero");
+    let (code, _, stderr) = bake_lobe(&["--material", "liver", "--scale", "0"], &out);
     assert_eq!(code, 1, "{stderr}");
     assert!(stderr.contains("--scale 0"), "{stderr}");
+    assert!(!out.exists());
 }
