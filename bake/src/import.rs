@@ -337,10 +337,19 @@ pub fn read_gmsh(file: &Path, limits: Limits) -> Result<Imported, ImportError> {
     };
     let bytes =
         std::fs::read(file).map_err(|e| whole(Problem::Syntax(format!("cannot read: {e}"))))?;
+    // mshio's message is a chain, outermost first ("During parsing ...", then the section,
+    // the element and what was wrong), then a hex dump: the chain is kept, on one line.
     let msh = mshio::parse_msh_bytes(&bytes).map_err(|e| {
+        let text = e.to_string();
+        let chain: Vec<&str> = text
+            .lines()
+            .map(|l| l.trim().trim_end_matches([',', ':']))
+            .take_while(|l| !l.starts_with("Hex dump"))
+            .filter(|l| !l.is_empty())
+            .collect();
         whole(Problem::Syntax(format!(
             "not a gmsh 4.1 mesh (ASCII or binary): {}",
-            e.to_string().lines().next().unwrap_or_default()
+            chain.join(": ")
         )))
     })?;
     let data = msh.data;
@@ -373,8 +382,18 @@ pub fn read_gmsh(file: &Path, limits: Limits) -> Result<Imported, ImportError> {
         }
     }
     let mut tets = Vec::new();
+    let mut surfaces = 0;
     for block in data.elements.iter().flat_map(|e| &e.element_blocks) {
         if block.element_type != mshio::ElementType::Tet4 {
+            // A volume of another element is refused by name; lower dimensions (boundary
+            // triangles, lines, points) are skipped.
+            if block.entity_dim == 3 {
+                return Err(whole(Problem::Syntax(unsupported(
+                    block.element_type,
+                    block.elements.len(),
+                ))));
+            }
+            surfaces += block.elements.len();
             continue;
         }
         for e in &block.elements {
@@ -385,7 +404,25 @@ pub fn read_gmsh(file: &Path, limits: Limits) -> Result<Imported, ImportError> {
             tets.push((t, 0));
         }
     }
+    if tets.is_empty() {
+        return Err(whole(Problem::Syntax(format!(
+            "no tetrahedra: {surfaces} elements of lower dimension only (a mesh exported with a Physical Surface and no Physical Volume has none: add a Physical Volume, or save all elements)"
+        ))));
+    }
     assemble(Raw { nodes, tets }, file, file, limits)
+}
+
+/// What a volume block of `count` elements of `kind` other than 4-node tetrahedra is.
+fn unsupported(kind: mshio::ElementType, count: usize) -> String {
+    use mshio::ElementType as E;
+    let what = match kind {
+        E::Tet10 | E::Tet20 | E::Tet35 | E::Tet56 => "higher-order tetrahedra: mesh with -order 1",
+        E::Hex8 | E::Hex27 | E::Hex20 => "hexahedra",
+        E::Pri6 | E::Pri18 | E::Pri15 => "prisms",
+        E::Pyr5 | E::Pyr14 | E::Pyr13 => "pyramids",
+        _ => "volume elements of another kind",
+    };
+    format!("{count} {kind:?} elements ({what}): springmesh takes 4-node tetrahedra (Tet4) only")
 }
 
 /// The largest `|i - j|` over the mesh's edges: what reordering shrinks.

@@ -367,6 +367,69 @@ fn import_gmsh_reads_4_1_ascii_and_binary_and_names_what_is_wrong() {
     );
 }
 
+/// [`MSH`] with its elements replaced by `elements` (the `$Elements` section's body).
+fn msh_with_elements(elements: &str) -> String {
+    let start = MSH.find("$Elements\n").unwrap() + "$Elements\n".len();
+    let end = MSH.find("$EndElements").unwrap();
+    format!("{}{elements}{}", &MSH[..start], &MSH[end..])
+}
+
+/// A second-order volume and other volume elements are refused by name; a file with only
+/// surface elements says that it has no tetrahedra and why; a file mshio cannot parse keeps
+/// mshio's whole message, the element it stopped at among it.
+#[test]
+fn import_gmsh_refuses_unsupported_elements_by_name() {
+    let tet10 = write(
+        "tet10.msh",
+        &msh_with_elements(
+            "2 2 1 2\n2 1 2 1\n1 10 11 12\n3 1 11 1\n2 10 11 12 14 13 15 16 17 10 11\n",
+        ),
+    );
+    let e = import::read_gmsh(&tet10, Limits::default())
+        .unwrap_err()
+        .to_string();
+    println!("{e}");
+    assert!(
+        e.contains("1 Tet10 elements") && e.contains("-order 1"),
+        "{e}"
+    );
+    let hex = write(
+        "hex.msh",
+        &msh_with_elements("1 1 1 1\n3 1 5 1\n1 10 11 13 12 14 15 17 16\n"),
+    );
+    let e = import::read_gmsh(&hex, Limits::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("Hex8") && e.contains("hexahedra") && e.contains("Tet4"),
+        "{e}"
+    );
+    let surface = write(
+        "surface.msh",
+        &msh_with_elements("1 1 1 1\n2 1 2 1\n1 10 11 12\n"),
+    );
+    let e = import::read_gmsh(&surface, Limits::default())
+        .unwrap_err()
+        .to_string();
+    println!("{e}");
+    assert!(
+        e.contains("no tetrahedra") && e.contains("Physical Volume"),
+        "{e}"
+    );
+    // Cut in the middle of an element: mshio's message names where it stopped.
+    let cut = MSH.find("4 14 17 16 12").unwrap();
+    let truncated = write("truncated.msh", &MSH[..cut + 4]);
+    let e = import::read_gmsh(&truncated, Limits::default())
+        .unwrap_err()
+        .to_string();
+    println!("{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.matches(": ").count() >= 2,
+        "the chain, not its first line: {e}"
+    );
+}
+
 #[test]
 fn import_reordering_shrinks_the_bandwidth_and_keeps_the_mesh() {
     let mesh = sample();
