@@ -21,7 +21,10 @@
 
 #[cfg(feature = "defmt")]
 use defmt_rtt as _;
+#[cfg(not(feature = "defmt"))]
 use panic_halt as _;
+#[cfg(feature = "defmt")]
+use panic_probe as _;
 
 mod clock;
 mod cycles;
