@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Fails when a public struct or enum of the core has no `defmt::Format`: a derive under the
-`defmt` feature, a `summary!` (src/summary.rs), or an impl of its own. rustc's
+`defmt` feature, a `summary!` (src/summary.rs), or an impl of its own. Items that exist only
+for doc tests (`#[cfg(doctest)]`) are not types of the crate. rustc's
 `missing_debug_implementations` does the same for `Debug`; nothing does it for defmt."""
 import pathlib
 import re
@@ -21,7 +22,7 @@ for path, text in files.items():
         while j >= 0 and re.match(r"\s*(#\[|///)", lines[j]):
             attrs.append(lines[j])
             j -= 1
-        if any("defmt::Format" in a for a in attrs):
+        if any("defmt::Format" in a or "cfg(doctest)" in a for a in attrs):
             continue
         if re.search(rf'summary!\("{name}"', everything):
             continue
