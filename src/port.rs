@@ -21,8 +21,8 @@
 //! The damper is between the device and the ground, not the mesh: the mesh feels the coupling
 //! alone, and the device force is the coupling's plus [`Port::brake`], within the force limit
 //! and the slew of the last output, as the coupling's is. Fixed work: a loop over the
-//! [`MAX_DELAY`] forces in flight and one square root a tick, three divisions more and the
-//! limits when the damper acts.
+//! [`MAX_DELAY`] forces in flight and one square root a tick; up to five divisions more and
+//! the limits when the damper acts.
 
 use crate::error::{non_negative, Error, Param};
 use crate::math::Vec3;

@@ -230,8 +230,8 @@ impl<const G: usize> Probe<G> {
     }
 
     /// Checks `settings` for `mesh` and, if they pass, takes them and lets go of any nodes
-    /// coupled (the proxy and port settings are kept, the port's energy starts from zero). Refused, with the probe unchanged: a limit or
-    /// the stiffness <= 0 or non-finite, a limit outside [`LIMIT_RANGE`], damping < 0, a step
+    /// coupled (the proxy and port settings are kept, the port's energy starts from zero).
+    /// Refused, with the probe unchanged: a limit or the stiffness <= 0 or non-finite, a limit outside [`LIMIT_RANGE`], damping < 0, a step
     /// out of range, or a coupling too stiff for `dt` on this mesh
     /// (`Error::OutOfRange(Param::Stiffness)`, see
     /// [`max_coupling_stiffness`](crate::stability::max_coupling_stiffness), which uses the

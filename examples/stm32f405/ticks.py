@@ -99,7 +99,7 @@ def main():
         if port:
             print(f"\nThe device port's observer and controller (`Port::output`, once a tick in the probe's "
                   f"touch): {min(port):,} to {max(port):,} instructions a call over the run's {len(port):,} "
-                  f"calls, the golden scenarios' among them.")
+                  f"calls, those of the four haptic and proxy loops, a tick each.")
     else:
         for name, lo, hi, est, steps, _ in rows:
             print(f"{name}: steps of {steps} instructions, {lo} to {hi} a tick ({100 * hi / QEMU_BUDGET:.0f}% of "
