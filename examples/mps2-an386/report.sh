@@ -95,7 +95,7 @@ elf=${CARGO_TARGET_DIR:-target}/thumbv7em-none-eabihf/release/springmesh-mps2-an
   echo
   python3 fit.py target/instructions.txt --markdown
   echo
-  echo "\`c_semi_implicit_euler\` and \`c_position_verlet\` are the plain C steps of \`host-tests/c/step.c\` (the"
+  echo "\`c_semi_implicit_euler\` and \`c_position_verlet\` are the plain C steps of \`scenarios/c/step.c\` (the"
   echo "host bench's), compiled by arm-none-eabi-gcc -O3 for the M4F without contracted multiply-adds; the firmware"
   echo "checks that 20 of their steps give the kernel's bits before counting them. PBD's and implicit Euler's work"
   echo "also follows their tetrahedra and iterations, so a fit on springs and nodes alone describes them poorly. \`*_refined\` are the steps with refined lengths"
@@ -112,7 +112,7 @@ elf=${CARGO_TARGET_DIR:-target}/thumbv7em-none-eabihf/release/springmesh-mps2-an
   echo
   python3 cycles.py "$elf" target/instructions.txt --markdown
   echo
-  echo "$out" | awk '/^instructions lobe/ {printf "The baked organ sample (host-tests/data/lobe_baked.rs, %s nodes, %s springs) takes %s instructions per position Verlet step.\n\n", $3, $5, $8}'
+  echo "$out" | awk '/^instructions lobe/ {printf "The baked organ sample (scenarios/data/lobe_baked.rs, %s nodes, %s springs) takes %s instructions per position Verlet step.\n\n", $3, $5, $8}'
   echo "$out" | awk '/^instructions build/ {printf "Building the %s-node, %s-spring liver box at run time (its %s tetrahedra kept) takes %s instructions.\n\n", $5, $7, $9, $10}'
   echo "$out" | awk '/^instructions probe tick/ {printf "The haptic probe'"'"'s contact tick (scan of all %s nodes, coupling, limits) takes %s instructions on one tick and %s on another, on top of the mesh step.\n", $4, $8, $10}'
   echo

@@ -164,7 +164,7 @@ fn main() {
     springmesh_host_tests::flush_subnormals_to_zero();
     println!(
         "C: {} (cc crate); kernel: rustc {}",
-        env!("SPRINGMESH_C_FLAGS"),
+        springmesh_host_tests::c_ffi::C_FLAGS,
         if cfg!(target_feature = "avx") {
             "with AVX (target-cpu=native or similar)"
         } else {

@@ -1,4 +1,4 @@
-//! The plain C steps of `c/step.c` (compiled by `build.rs`), which `benches/c_loop.rs` times
+//! The plain C steps of `springmesh-scenarios`'s `c/step.c`, which `benches/c_loop.rs` times
 //! the kernel against: semi-implicit Euler and position Verlet, the same physics in the same
 //! order, without the kernel's checks.
 

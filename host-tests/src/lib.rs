@@ -5,14 +5,12 @@
 /// The baker's layers, from the `springmesh-bake` crate, where the tests and the reproduction
 /// have always found them.
 pub use springmesh_bake::{bake, homogenize, import, parse_args, stiffness};
-pub mod c_ffi;
+/// The scenarios the firmware runs too, from the `springmesh-scenarios` crate.
+pub use springmesh_scenarios::{c_ffi, fixed_golden, golden, haptic};
 pub mod c_step;
 pub mod device;
 pub mod experiments;
-pub mod fixed_golden;
 pub mod forces;
-pub mod golden;
-pub mod haptic;
 pub mod lattice;
 pub mod reference;
 pub mod report;

@@ -6,12 +6,18 @@ use springmesh_host_tests::bake;
 use springmesh_host_tests::import::{self, ImportError, Imported, Limits, Problem};
 use std::path::{Path, PathBuf};
 
-#[path = "../data/lobe_baked.rs"]
-mod baked;
+use springmesh_host_tests::golden::lobe as baked;
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("data")
+        .join(name)
+}
+
+/// A baked mesh the scenarios crate holds (the firmware reads the same file).
+fn baked_file(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../scenarios/data")
         .join(name)
 }
 
@@ -509,7 +515,7 @@ mod bit_for_bit {
 
     #[test]
     fn import_baked_file_is_what_the_baker_writes_now() {
-        let committed = std::fs::read_to_string(data("lobe_baked.rs")).unwrap();
+        let committed = std::fs::read_to_string(baked_file("lobe_baked.rs")).unwrap();
         let fresh = bake::source(&runtime_as_bake_model(), "").unwrap();
         let tables = |s: &str| {
             s.lines()
@@ -519,7 +525,7 @@ mod bit_for_bit {
         };
         assert!(
             tables(&committed) == tables(&fresh),
-            "host-tests/data/lobe_baked.rs is stale: rerun the bake command in its first line"
+            "scenarios/data/lobe_baked.rs is stale: rerun the bake command in its first line"
         );
     }
 
@@ -527,7 +533,7 @@ mod bit_for_bit {
     /// its first line, gives the committed tables.
     #[test]
     fn import_coarse_baked_file_is_what_the_baker_writes_now() {
-        let committed = std::fs::read_to_string(data("lobe_coarse_baked.rs")).unwrap();
+        let committed = std::fs::read_to_string(baked_file("lobe_coarse_baked.rs")).unwrap();
         let mesh = import::read_tetgen(
             &data("lobe_coarse.1.node"),
             &data("lobe_coarse.1.ele"),
@@ -557,7 +563,7 @@ mod bit_for_bit {
             .contains("--pin-z-below -0.008 "));
         assert!(
             tables(&committed) == tables(&fresh),
-            "host-tests/data/lobe_coarse_baked.rs is stale: rerun the bake command in its first line"
+            "scenarios/data/lobe_coarse_baked.rs is stale: rerun the bake command in its first line"
         );
     }
 

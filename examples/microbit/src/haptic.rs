@@ -3,9 +3,9 @@
 //! go to the fixed-point step as point loads. The golden liver box, pinned at x = 0, pressed
 //! 5 mm into its top at 0.25 m/s, one probe tick and one position Verlet step a millisecond.
 
-use crate::fixed_golden::{FixedScenario, NODES, TET};
 use springmesh::fixed::{FixedForce, Method};
 use springmesh::{stability, Error, Probe, ProbeSettings, State, Tool, Vec3};
+use springmesh_scenarios::fixed_golden::{FixedScenario, NODES, TET};
 
 /// Ticks of the run.
 pub const TICKS: u32 = 200;
@@ -44,7 +44,7 @@ impl Haptic {
         sc: &mut FixedScenario,
         mut mark: impl FnMut(bool),
     ) -> Result<Run, Error> {
-        crate::golden::build_tet(&mut sc.buffer)?;
+        springmesh_scenarios::golden::build_tet(&mut sc.buffer)?;
         let mesh = sc.buffer.mesh();
         sc.fixed.convert(&mesh, DT, Vec3::new(0.0, 0.0, -9.81))?;
         let fixed = sc.fixed.mesh();

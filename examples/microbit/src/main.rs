@@ -12,24 +12,14 @@
 
 use panic_halt as _;
 
-#[path = "../../../host-tests/src/fixed_golden.rs"]
-mod fixed_golden;
-#[path = "../../../host-tests/src/golden.rs"]
-#[allow(dead_code)]
-mod golden;
 mod haptic;
-#[path = "../../../host-tests/tools/qemu-insn-count/markers.rs"]
-#[allow(dead_code)]
-mod markers;
-#[path = "../../mps2-an386/src/stack.rs"]
-#[allow(dead_code)]
-mod stack;
 mod timing;
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use fixed_golden::FixedScenario;
-use markers::{count_begin, count_end};
+use springmesh_scenarios::fixed_golden::{self, FixedScenario};
+use springmesh_scenarios::markers::{count_begin, count_end};
+use springmesh_scenarios::stack;
 
 #[entry]
 fn main() -> ! {

@@ -2,9 +2,9 @@
 //! golden liver box, 1.0 to 4.2 springs a node, so that a fit tells the per-spring and
 //! per-node costs apart.
 
-use crate::fixed_golden::{SQUARE, TET};
 use springmesh::mesh::{MeshBuffer, SpringParams, SquareMesh};
 use springmesh::{Error, Material, Vec3};
+use springmesh_scenarios::fixed_golden::{SQUARE, TET};
 
 /// The timing meshes, by name.
 pub const NAMES: [&str; 4] = ["chain-50", "strip-25x2", "square-10x5", "box-3x2x2-six"];

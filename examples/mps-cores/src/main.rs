@@ -6,7 +6,7 @@
 //! then the haptic scenario of the STM32F405 firmware (the coarse baked lobe, the probe
 //! pressing) ticks 3 times and its step and a whole tick (touch and step) are counted.
 //! Before each counted call the firmware prints a line naming it; the call runs between the
-//! markers `count_begin` and `count_end` (`host-tests/tools/qemu-insn-count/markers.rs`), whose hits QEMU's instruction-counting plugin
+//! markers `count_begin` and `count_end` (`scenarios/src/markers.rs`), whose hits QEMU's instruction-counting plugin
 //! logs (`host-tests/tools/qemu-insn-count`); `count.sh` pairs the two and fits.
 //! Without the plugin it runs as a plain check that every step succeeds on that core.
 #![no_std]
@@ -14,26 +14,13 @@
 
 use panic_halt as _;
 
-#[path = "../../../host-tests/src/golden.rs"]
-#[allow(dead_code)]
-mod golden;
-#[path = "../../../host-tests/src/haptic.rs"]
-#[allow(dead_code)]
-mod haptic;
-#[path = "../../../host-tests/tools/qemu-insn-count/markers.rs"]
-#[allow(dead_code)]
-mod markers;
-#[path = "../../mps2-an386/src/timing.rs"]
-mod timing;
-#[path = "../../mps2-an386/src/timing_mesh.rs"]
-mod timing_mesh;
-
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use golden::Scenario;
-use haptic::Haptic;
-use markers::counted;
 use springmesh::mesh::SquareMesh;
+use springmesh_scenarios::golden::{self, Scenario};
+use springmesh_scenarios::haptic::{self, Haptic};
+use springmesh_scenarios::markers::counted;
+use springmesh_scenarios::{timing, timing_mesh};
 
 /// Storage for every timing mesh: the 40 x 20 square's nodes and springs, the box's
 /// tetrahedra.

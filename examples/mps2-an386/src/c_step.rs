@@ -1,13 +1,10 @@
-//! The plain C steps of `host-tests/c/step.c` (compiled by `build.rs` with arm-none-eabi-gcc
-//! -O3), counted beside the kernel's: the same physics in the same order, without the kernel's
+//! The plain C steps of `springmesh-scenarios`'s `c/step.c` (compiled by its `build.rs` with
+//! arm-none-eabi-gcc -O3 for the Cortex-M4F), counted beside the kernel's: the same physics in the same order, without the kernel's
 //! checks.
 
-#[path = "../../../host-tests/src/c_ffi.rs"]
-mod c_ffi;
-
-pub use c_ffi::{c_position_verlet, c_semi_implicit_euler, CStepFn};
 use springmesh::mesh::Mesh;
 use springmesh::Vec3;
+use springmesh_scenarios::c_ffi::CStepFn;
 
 /// Positions (m), velocities (m/s) and forces (N) of up to `N` nodes, for the C step.
 pub struct Plain<const N: usize> {

@@ -18,22 +18,18 @@ use panic_halt as _;
 #[cfg(feature = "panic-never")]
 use panic_never as _;
 
-#[path = "../../../host-tests/src/golden.rs"]
-#[allow(dead_code)]
-mod golden;
-
 use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::debug;
 mod c_step;
-mod stack;
-mod timing;
-mod timing_mesh;
-use golden::{ContactScenario, LobeScenario, Scenario, SquareScenario, TetScenario};
 use springmesh::mesh::{Mesh, SquareMesh};
 use springmesh::{Integrator, Load, PositionVerlet, Probe, ProbeSettings, State, Tool, Vec3};
-use timing_mesh::mesh;
+use springmesh_scenarios::golden::{
+    self, ContactScenario, LobeScenario, Scenario, SquareScenario, TetScenario,
+};
+use springmesh_scenarios::timing_mesh::mesh;
+use springmesh_scenarios::{c_ffi, stack, timing};
 
 #[cfg(not(feature = "panic-never"))]
 macro_rules! say {
@@ -346,17 +342,17 @@ fn c_report(t: &mut Timing, plain: &mut c_step::Plain<{ BIG.node_count() }>) -> 
     let mut failures = 0u32;
     let steps: [(
         &str,
-        c_step::CStepFn,
+        c_ffi::CStepFn,
         &mut dyn Integrator<{ BIG.node_count() }>,
     ); 2] = [
         (
             "c_semi_implicit_euler",
-            c_step::c_semi_implicit_euler,
+            c_ffi::c_semi_implicit_euler,
             &mut SemiImplicitEuler,
         ),
         (
             "c_position_verlet",
-            c_step::c_position_verlet,
+            c_ffi::c_position_verlet,
             &mut PositionVerlet,
         ),
     ];

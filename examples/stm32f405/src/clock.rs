@@ -2,30 +2,14 @@
 //! (HSI / 16 x 336 / 2; 48 MHz for USB by / 7), AHB 168 MHz, APB1 42 MHz, APB2 84 MHz,
 //! five flash wait states. From HSI, not a crystal, so it needs nothing of the board.
 //!
-//! Every wait is bounded: a PLL that does not lock within [`POLLS`] reads leaves the chip on
-//! the HSI at 16 MHz, and says so. QEMU models no RCC (its registers read 0, where a real
-//! chip's control register reads at least HSION and HSIRDY after reset): then nothing is
-//! written and the clock is the emulated board's, whose SysTick runs at 168 MHz.
+//! Through the PAC (`stm32f4`), not `stm32f4xx-hal`: the HAL's `freeze` waits for the PLL
+//! without bound, and here every wait is bounded. A PLL that does not lock within [`POLLS`]
+//! reads leaves the chip on the HSI at 16 MHz, and says so. QEMU models no RCC (its
+//! registers read 0, where a real chip's control register reads at least HSION and HSIRDY
+//! after reset): then nothing is written and the clock is the emulated board's, whose SysTick
+//! runs at 168 MHz.
 
-use core::ptr::{read_volatile, write_volatile};
-
-const RCC: usize = 0x4002_3800;
-const RCC_CR: usize = RCC;
-const RCC_PLLCFGR: usize = RCC + 0x04;
-const RCC_CFGR: usize = RCC + 0x08;
-const FLASH_ACR: usize = 0x4002_3c00;
-
-const CR_PLLON: u32 = 1 << 24;
-const CR_PLLRDY: u32 = 1 << 25;
-/// PLLM 16 (1 MHz in), PLLN 336 (336 MHz VCO), PLLP / 2 (168 MHz: field 0), source HSI
-/// (bit 22 clear), PLLQ 7.
-const PLLCFGR: u32 = 16 | (336 << 6) | (7 << 24);
-/// AHB / 1, APB1 / 4, APB2 / 2.
-const CFGR_PRESCALERS: u32 = (0b101 << 10) | (0b100 << 13);
-const CFGR_SW_PLL: u32 = 0b10;
-const CFGR_SWS_PLL: u32 = 0b10 << 2;
-/// Five wait states (168 MHz at 2.7 to 3.6 V), prefetch and both caches on.
-const ACR: u32 = 5 | (1 << 8) | (1 << 9) | (1 << 10);
+use stm32f4::stm32f405::{FLASH, RCC};
 
 /// Reads of a ready flag before giving up: far more than the PLL's lock time (about 100 us)
 /// at the HSI's 16 MHz.
@@ -47,11 +31,21 @@ pub enum Source {
 pub struct Clock {
     /// Core clock and SysTick's (Hz).
     pub sysclk: u32,
+    /// APB1's timer clock, TIM2's (Hz): twice APB1's when APB1 is divided.
+    pub apb1_timers: u32,
     /// APB2's clock, USART1's (Hz).
     pub apb2: u32,
     /// Where it comes from.
     pub source: Source,
 }
+
+/// 168 MHz: AHB / 1, APB1 / 4 (timers x 2), APB2 / 2.
+const FAST: Clock = Clock {
+    sysclk: 168_000_000,
+    apb1_timers: 84_000_000,
+    apb2: 84_000_000,
+    source: Source::Pll,
+};
 
 impl Clock {
     /// What `Source` says, for the log.
@@ -64,61 +58,61 @@ impl Clock {
     }
 }
 
-fn read(addr: usize) -> u32 {
-    // SAFETY: addresses of the STM32F405's RCC and flash interface registers, which a read
-    // does not change.
-    #[allow(unsafe_code)]
-    unsafe {
-        read_volatile(addr as *const u32)
-    }
-}
-
-fn write(addr: usize, value: u32) {
-    // SAFETY: as in `read`; called only from `init`, before anything else uses the clocks.
-    #[allow(unsafe_code)]
-    unsafe {
-        write_volatile(addr as *mut u32, value)
-    }
-}
-
-/// Whether `flag` comes up in `addr` within [`POLLS`] reads.
-fn wait(addr: usize, mask: u32, want: u32) -> bool {
-    (0..POLLS).any(|_| read(addr) & mask == want)
+/// Whether `ready` holds within [`POLLS`] reads.
+fn wait(ready: impl Fn() -> bool) -> bool {
+    (0..POLLS).any(|_| ready())
 }
 
 /// Sets the clocks for 168 MHz, once, at start-up.
-pub fn init() -> Clock {
-    if read(RCC_CR) == 0 {
+pub fn init(rcc: &RCC, flash: &FLASH) -> Clock {
+    if rcc.cr().read().bits() == 0 {
         return Clock {
-            sysclk: 168_000_000,
-            apb2: 84_000_000,
             source: Source::Emulated,
+            ..FAST
         };
     }
     let hsi = Clock {
         sysclk: 16_000_000,
+        apb1_timers: 16_000_000,
         apb2: 16_000_000,
         source: Source::Hsi,
     };
     // Wait states before the clock rises; the prescalers before the switch, so that no bus
     // ever runs over its limit.
-    write(FLASH_ACR, ACR);
-    write(RCC_CFGR, CFGR_PRESCALERS);
-    write(RCC_PLLCFGR, PLLCFGR);
-    write(RCC_CR, read(RCC_CR) | CR_PLLON);
-    if !wait(RCC_CR, CR_PLLRDY, CR_PLLRDY) {
-        write(RCC_CR, read(RCC_CR) & !CR_PLLON);
-        write(RCC_CFGR, 0);
+    flash.acr().write(|w| {
+        w.latency().ws5();
+        w.prften().set_bit();
+        w.icen().set_bit();
+        w.dcen().set_bit()
+    });
+    rcc.cfgr().write(|w| {
+        w.hpre().div1();
+        w.ppre1().div4();
+        w.ppre2().div2()
+    });
+    // PLLM 16 (1 MHz in), PLLN 336 (336 MHz VCO), PLLP / 2 (168 MHz), PLLQ 7 (48 MHz).
+    rcc.pllcfgr().write(|w| {
+        w.pllsrc().hsi();
+        w.pllp().div2();
+        // SAFETY: PLLM 16, PLLN 336 and PLLQ 7 are within their fields' valid ranges
+        // (2..=63, 50..=432, 2..=15; RM0090 6.3.2).
+        #[allow(unsafe_code)]
+        unsafe {
+            w.pllm().bits(16);
+            w.plln().bits(336);
+            w.pllq().bits(7)
+        }
+    });
+    rcc.cr().modify(|_, w| w.pllon().set_bit());
+    if !wait(|| rcc.cr().read().pllrdy().bit_is_set()) {
+        rcc.cr().modify(|_, w| w.pllon().clear_bit());
+        rcc.cfgr().reset();
         return hsi;
     }
-    write(RCC_CFGR, CFGR_PRESCALERS | CFGR_SW_PLL);
-    if !wait(RCC_CFGR, 0b11 << 2, CFGR_SWS_PLL) {
-        write(RCC_CFGR, 0);
+    rcc.cfgr().modify(|_, w| w.sw().pll());
+    if !wait(|| rcc.cfgr().read().sws().is_pll()) {
+        rcc.cfgr().reset();
         return hsi;
     }
-    Clock {
-        sysclk: 168_000_000,
-        apb2: 84_000_000,
-        source: Source::Pll,
-    }
+    FAST
 }

@@ -4,7 +4,7 @@
 //! It prints, over USART1 as a board would (or by defmt over RTT with `--features defmt`):
 //! the clock it runs on; the golden hashes of the square, tetrahedral and contact scenarios
 //! (the host's rows); then, for position Verlet and for position Verlet with refined lengths,
-//! 1,000 ticks of the haptic scenario (`host-tests/src/haptic.rs`: the coarse baked lobe read
+//! 1,000 ticks of the haptic scenario (`scenarios/src/haptic.rs`: the coarse baked lobe read
 //! from flash, pressed by a probe on a scripted path), its probe touching the nodes and then
 //! the surface (the proxy, on the lobe's baked boundary), each with its state hash (the
 //! host's `haptic` and `proxy` rows), the periods missed and the longest tick in periods, the worst DWT cycle
@@ -26,28 +26,13 @@ use panic_halt as _;
 #[cfg(feature = "defmt")]
 use panic_probe as _;
 
-mod clock;
-mod cycles;
-#[path = "../../../host-tests/src/golden.rs"]
-#[allow(dead_code)]
-mod golden;
-#[path = "../../../host-tests/src/haptic.rs"]
-#[allow(dead_code)]
-mod haptic;
-#[path = "../../../host-tests/tools/qemu-insn-count/markers.rs"]
-#[allow(dead_code)]
-mod markers;
-mod report;
-#[path = "../../mps2-an386/src/stack.rs"]
-#[allow(dead_code)]
-mod stack;
 mod ticker;
-#[cfg(not(feature = "defmt"))]
-mod usart;
 
 use cortex_m_rt::entry;
-use golden::{ContactScenario, SquareScenario, TetScenario};
-use report::{say, Out};
+use springmesh_scenarios::golden::{self, ContactScenario, SquareScenario, TetScenario};
+use springmesh_scenarios::{haptic, stack};
+use springmesh_stm32f405::report::Out;
+use springmesh_stm32f405::{clock, cycles, say};
 
 /// The golden scenarios' storage, one static.
 struct Goldens {
@@ -85,8 +70,12 @@ fn main() -> ! {
     static mut GOLDEN: Goldens = Goldens::new();
     // Everything below main's frame: start-up, the golden scenarios.
     let painted = stack::paint();
-    let clock = clock::init();
-    let mut out = Out::new(clock.apb2);
+    // SAFETY: the only code that touches the chip's peripherals; steal() instead of take()
+    // keeps take()'s unwrap out.
+    #[allow(unsafe_code)]
+    let dp = unsafe { stm32f4::stm32f405::Peripherals::steal() };
+    let clock = clock::init(&dp.RCC, &dp.FLASH);
+    let mut out = Out::new(dp.USART1, &dp.GPIOA, &dp.RCC, clock.apb2);
     say!(out, "clock {} Hz, {}", clock.sysclk, clock.name());
     // SAFETY: the only code that touches the core peripherals; steal() instead of take()
     // keeps take()'s unwrap out.
@@ -146,18 +135,7 @@ fn main() -> ! {
         Err(_) => failures += 1,
     }
     say!(out, "done, {} failures", failures);
-    // Semihosting's exit is a breakpoint a debugger or QEMU answers; on a board running
-    // alone it would fault, so there the firmware just sleeps.
-    if clock.source == clock::Source::Emulated || debugger_attached() {
-        cortex_m_semihosting::debug::exit(if failures == 0 {
-            cortex_m_semihosting::debug::EXIT_SUCCESS
-        } else {
-            cortex_m_semihosting::debug::EXIT_FAILURE
-        });
-    }
-    loop {
-        cortex_m::asm::wfi();
-    }
+    springmesh_stm32f405::finish(&clock, failures)
 }
 
 /// Whether the loop of `touch` and integrator `method` runs at 1 kHz here. All but one: the
@@ -167,14 +145,4 @@ fn main() -> ! {
 /// the report in docs/firmware.md).
 fn timed(touch: haptic::Touch, method: usize) -> bool {
     !(touch == haptic::Touch::Surface && method == 1)
-}
-
-/// Whether a debugger holds the core (DHCSR's C_DEBUGEN).
-fn debugger_attached() -> bool {
-    // SAFETY: a read of the Debug Halting Control and Status Register, which reads change
-    // nothing in.
-    #[allow(unsafe_code)]
-    unsafe {
-        core::ptr::read_volatile(0xE000_EDF0 as *const u32) & 1 != 0
-    }
 }

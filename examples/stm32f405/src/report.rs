@@ -4,30 +4,33 @@
 
 #[cfg(not(feature = "defmt"))]
 use crate::usart::Usart1;
+use stm32f4::stm32f405::{GPIOA, RCC, USART1};
 
 /// The output: USART1, or nothing to hold for RTT.
 pub struct Out {
+    /// USART1, which [`say!`] writes to.
     #[cfg(not(feature = "defmt"))]
     pub usart: Usart1,
 }
 
 impl Out {
     /// Sets up the output for an APB2 clock of `apb2` Hz (USART1's baud divider).
-    pub fn new(apb2: u32) -> Self {
+    pub fn new(usart: USART1, gpioa: &GPIOA, rcc: &RCC, apb2: u32) -> Self {
         #[cfg(feature = "defmt")]
         {
-            let _ = apb2;
+            let _ = (usart, gpioa, rcc, apb2);
             Out {}
         }
         #[cfg(not(feature = "defmt"))]
         Out {
-            usart: Usart1::new(apb2),
+            usart: Usart1::new(usart, gpioa, rcc, apb2),
         }
     }
 }
 
 /// One line out: `say!(out, "format {}", args)`, the format string in the syntax core::fmt
 /// and defmt share (`{}`, `{:016x}`).
+#[macro_export]
 macro_rules! say {
     ($out:expr, $($arg:tt)*) => {{
         #[cfg(feature = "defmt")]
@@ -44,4 +47,3 @@ macro_rules! say {
         }
     }};
 }
-pub(crate) use say;

@@ -10,12 +10,9 @@
 //! moved. The worst DWT cycle counts of a tick and of its step are kept too.
 //!
 //! Each tick runs between the markers `count_begin` and `count_end`, its step after
-//! `count_split` (`host-tests/tools/qemu-insn-count/markers.rs`), so that QEMU's
+//! `count_split` (`scenarios/src/markers.rs`), so that QEMU's
 //! instruction-counting plugin (`report.sh`) can count every tick and step exactly.
 
-use crate::cycles;
-use crate::haptic::{self, Haptic, Touch};
-use crate::markers::{count_begin, count_end, count_split};
 use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use cortex_m::peripheral::scb::SystemHandler;
 use cortex_m::peripheral::syst::SystClkSource;
@@ -23,6 +20,10 @@ use cortex_m::peripheral::{SCB, SYST};
 use cortex_m_rt::exception;
 use springmesh::mesh::Mesh;
 use springmesh::Error;
+use springmesh_scenarios::golden;
+use springmesh_scenarios::haptic::{self, Haptic, Touch};
+use springmesh_scenarios::markers::{count_begin, count_end, count_split};
+use springmesh_stm32f405::cycles;
 
 /// What a run of the loop did.
 #[derive(Clone, Copy, Default)]
@@ -124,7 +125,7 @@ pub fn run(
     // SAFETY: SysTick's interrupt is off and no PendSV is pending: PendSV no longer runs.
     #[allow(unsafe_code)]
     let t = unsafe { &*core::ptr::addr_of!(TICKER) };
-    Ok((t.run, crate::golden::hash(&t.haptic.state)))
+    Ok((t.run, golden::hash(&t.haptic.state)))
 }
 
 /// The haptic scenario's hash under `method` and `touch`, run in the loop's storage with no

@@ -3,59 +3,42 @@
 //! puts on stdio (QEMU models no RCC or GPIO: those writes are ignored there).
 
 use core::fmt;
-use core::ptr::{read_volatile, write_volatile};
+use stm32f4::stm32f405::{GPIOA, RCC, USART1};
 
-const BASE: usize = 0x4001_1000;
-const SR: usize = BASE;
-const DR: usize = BASE + 0x04;
-const BRR: usize = BASE + 0x08;
-const CR1: usize = BASE + 0x0c;
-/// RCC_AHB1ENR: GPIOA's clock (bit 0).
-const RCC_AHB1ENR: usize = 0x4002_3830;
-/// RCC_APB2ENR: USART1's clock (bit 4).
-const RCC_APB2ENR: usize = 0x4002_3844;
-const GPIOA_MODER: usize = 0x4002_0000;
-const GPIOA_AFRH: usize = 0x4002_0024;
 /// Bits per second.
 pub const BAUD: u32 = 115_200;
 /// Reads of TXE before a byte is dropped: at 115,200 baud a byte takes 87 us, a few thousand
 /// reads; a transmitter that never frees its register must not stop the firmware.
 const TXE_POLLS: u32 = 100_000;
 
-fn modify(addr: usize, clear: u32, set: u32) {
-    // SAFETY: RCC, GPIOA and USART1 registers of the STM32F405's memory map, written only by
-    // `Usart1::new`, before any other use of them.
-    #[allow(unsafe_code)]
-    unsafe {
-        let v = read_volatile(addr as *const u32);
-        write_volatile(addr as *mut u32, (v & !clear) | set);
-    }
-}
-
 /// The transmitter, enabled by [`Usart1::new`].
-pub struct Usart1;
+pub struct Usart1 {
+    usart: USART1,
+}
 
 impl Usart1 {
     /// Clocks GPIOA and USART1, gives PA9 to the USART, and enables the transmitter at
     /// [`BAUD`] for an APB2 clock of `apb2` Hz (16x oversampling: BRR = apb2 / baud).
-    pub fn new(apb2: u32) -> Self {
-        modify(RCC_AHB1ENR, 0, 1);
-        modify(RCC_APB2ENR, 0, 1 << 4);
-        modify(GPIOA_MODER, 0b11 << 18, 0b10 << 18);
-        modify(GPIOA_AFRH, 0xf << 4, 7 << 4);
-        modify(BRR, 0xffff, (apb2 + BAUD / 2) / BAUD);
-        modify(CR1, 0, (1 << 13) | (1 << 3));
-        Usart1
+    pub fn new(usart: USART1, gpioa: &GPIOA, rcc: &RCC, apb2: u32) -> Self {
+        rcc.ahb1enr().modify(|_, w| w.gpioaen().set_bit());
+        rcc.apb2enr().modify(|_, w| w.usart1en().set_bit());
+        gpioa.moder().modify(|_, w| w.moder9().alternate());
+        gpioa.afrh().modify(|_, w| w.afrh9().af7());
+        let brr = (apb2 + BAUD / 2) / BAUD;
+        usart.brr().write(|w| {
+            w.div_mantissa().set((brr >> 4) as u16);
+            w.div_fraction().set((brr & 0xf) as u8)
+        });
+        usart.cr1().modify(|_, w| {
+            w.ue().set_bit();
+            w.te().set_bit()
+        });
+        Usart1 { usart }
     }
 
     fn put(&mut self, b: u8) {
-        // SAFETY: USART1's status and data registers; TXE (bit 7) says the data register is
-        // free for the next byte.
-        #[allow(unsafe_code)]
-        unsafe {
-            if (0..TXE_POLLS).any(|_| read_volatile(SR as *const u32) & (1 << 7) != 0) {
-                write_volatile(DR as *mut u32, b as u32);
-            }
+        if (0..TXE_POLLS).any(|_| self.usart.sr().read().txe().bit_is_set()) {
+            self.usart.dr().write(|w| w.dr().set(b as u16));
         }
     }
 }

@@ -21,12 +21,9 @@ use springmesh::{
 // The size build steps the mesh alone: the boundary tables it does not link are the baker's
 // too.
 #[cfg(feature = "lobe")]
-#[path = "../../../../host-tests/data/lobe_baked.rs"]
-#[allow(dead_code)]
-mod lobe;
+use springmesh_scenarios::golden::lobe;
 #[cfg(not(feature = "lobe"))]
-#[path = "../timing_mesh.rs"]
-mod timing_mesh;
+use springmesh_scenarios::timing_mesh;
 
 #[cfg(feature = "lobe")]
 const N: usize = lobe::NODES;

@@ -1,6 +1,5 @@
-//! The haptic golden scenario, shared word for word by the host test and the STM32F405
-//! firmware (`examples/stm32f405` includes this file by path, and steps it from its 1 kHz
-//! timer interrupt): the coarse baked lobe, read from its tables in flash, pressed 8 mm deep
+//! The haptic golden scenario, shared by the host test and the STM32F405 firmware (which
+//! steps it from its 1 kHz timer interrupt): the coarse baked lobe, read from its tables in flash, pressed 8 mm deep
 //! at its top by a probe on a scripted path, one probe tick and one mesh step a millisecond,
 //! for [`TICKS`] ticks. Core only: no `std`, no allocation.
 //!

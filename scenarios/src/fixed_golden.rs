@@ -1,5 +1,5 @@
-//! The fixed-point golden scenarios, shared word for word by the host test and the microbit
-//! firmware (`examples/microbit` includes this file, and `golden.rs`, by path): the golden
+//! The fixed-point golden scenarios, shared by the host test and the microbit firmware: the
+//! golden
 //! square and tetrahedral meshes of `golden.rs` (their steps too) converted to fixed point, stepped [`STEPS`] times by each fixed-point
 //! integrator, and the bits of every position and half-step displacement hashed. Integer
 //! arithmetic is the same everywhere, so the host and a Cortex-M0 must agree to the bit.

@@ -1,4 +1,4 @@
-// Baked by `cargo run -q --release -p springmesh-bake -- --tetgen host-tests/data/lobe.1 --material liver --pin-x-below -0.02 --out host-tests/data/lobe_baked.rs`: do not edit.
+// Baked by `cargo run -q --release -p springmesh-bake -- --tetgen host-tests/data/lobe.1 --material liver --pin-x-below -0.02 --out scenarios/data/lobe_baked.rs`: do not edit.
 // Source: TetGen host-tests/data/lobe.1.node / .ele; 840 nodes, 3243 tetrahedra (0 reoriented on import), reordered by reverse Cuthill-McKee.
 // Material: Material { youngs_modulus: 3500.0, poissons_ratio: 0.45, density: 1060.0, damping: StiffnessProportional { time: 0.0002 }, elasticity: Springs }; nodes with x < -0.02 m pinned.
 // Floats are written as their bits, so the tables are exactly what the baker computed.

@@ -1,4 +1,4 @@
-// Baked by `cargo run -q --release -p springmesh-bake -- --tetgen host-tests/data/lobe_coarse.1 --material liver --pin-z-below -0.008 --out host-tests/data/lobe_coarse_baked.rs`: do not edit.
+// Baked by `cargo run -q --release -p springmesh-bake -- --tetgen host-tests/data/lobe_coarse.1 --material liver --pin-z-below -0.008 --out scenarios/data/lobe_coarse_baked.rs`: do not edit.
 // Source: TetGen host-tests/data/lobe_coarse.1.node / .ele; 139 nodes, 510 tetrahedra (0 reoriented on import), reordered by reverse Cuthill-McKee.
 // Material: Material { youngs_modulus: 3500.0, poissons_ratio: 0.45, density: 1060.0, damping: StiffnessProportional { time: 0.0002 }, elasticity: Springs }; nodes with z < -0.008 m pinned.
 // Floats are written as their bits, so the tables are exactly what the baker computed.

@@ -53,8 +53,6 @@ impl Painted {
 
     /// The peak stack since [`paint`], from the reset stack pointer: the frames of `main`
     /// and of everything above the painter included, as the chip's RAM must hold them.
-    // The STM32F405 firmware's (it includes this file); this firmware's figures are per call.
-    #[allow(dead_code)]
     pub fn used_from_reset(&self) -> u32 {
         (addr_of!(_stack_start) as usize - self.deepest()) as u32
     }

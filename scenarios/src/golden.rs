@@ -1,5 +1,5 @@
-//! The golden-hash scenarios, shared word for word by the host test and the firmware
-//! (`examples/mps2-an386` includes this file by path), so both run exactly the same code.
+//! The golden-hash scenarios, shared by the host test and the firmware (both depend on this
+//! crate), so both run exactly the same code.
 //! Core only: no `std`, no allocation.
 //!
 //! Each scenario builds a mesh, loads it, steps one integrator [`STEPS`] times and hashes the

@@ -1,6 +1,5 @@
 //! The firmware side of the instruction-counting plugin (`marker.c`): functions whose
-//! addresses (`arm-none-eabi-nm`) go to the plugin as `mark=` arguments, in this order. A
-//! firmware includes this file by path. Each body differs from the others (one, two and three
+//! addresses (`arm-none-eabi-nm`) go to the plugin as `mark=` arguments, in this order. Each body differs from the others (one, two and three
 //! NOPs), so that the linker folds none of them into another's address.
 
 /// Marks the start of a counted region (`mark=` index 0).

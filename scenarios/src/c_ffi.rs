@@ -1,5 +1,5 @@
-//! The C ABI of `host-tests/c/step.c`, declared once for the host bench (`c_step.rs`) and the
-//! firmware (`examples/mps2-an386/src/c_step.rs`, which includes this file by path): core only.
+//! The C ABI of `c/step.c` (compiled by `build.rs` with the `c-step` feature), declared once
+//! for the host bench and the mps2-an386 firmware: core only.
 
 use springmesh::{Spring, Vec3};
 
@@ -47,3 +47,6 @@ extern "C" {
         dt: f32,
     );
 }
+
+/// The compiler and flags `build.rs` compiled `c/step.c` with, printed beside the figures.
+pub const C_FLAGS: &str = env!("SPRINGMESH_C_FLAGS");
