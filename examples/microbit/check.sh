@@ -9,8 +9,8 @@ cd "$(dirname "$0")"
 golden=../../host-tests/golden/hashes.txt
 elf=${CARGO_TARGET_DIR:-target}/thumbv6m-none-eabi/release/springmesh-microbit
 
-cargo build -q --release
-out=$(timeout 600 cargo run -q --release | tr -d '\r')
+cargo build -q --release --config .cargo/qemu.toml
+out=$(timeout 600 cargo run -q --release --config .cargo/qemu.toml | tr -d '\r')
 echo "$out" | grep -v '^count '
 echo "$out" | grep -q '^done, 0 failures$'
 if ! diff <(echo "$out" | grep '^hash ') <(grep -E '^hash fixed_[a-z]+ ' "$golden"); then

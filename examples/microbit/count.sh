@@ -8,7 +8,7 @@ cd "$(dirname "$0")"
 plugin=${PLUGIN:-$(bash ../../host-tests/tools/qemu-insn-count/build.sh "$PWD/target/plugin" | tail -1)}
 elf=${CARGO_TARGET_DIR:-target}/thumbv6m-none-eabi/release/springmesh-microbit
 mkdir -p reports target/counts
-cargo build -q --release
+cargo build -q --release --config .cargo/qemu.toml
 begin=$(arm-none-eabi-nm "$elf" | awk '$3=="count_begin"{print $1}')
 end=$(arm-none-eabi-nm "$elf" | awk '$3=="count_end"{print $1}')
 timeout 600 qemu-system-arm -machine microbit -nographic -semihosting-config enable=on,target=native \

@@ -9,8 +9,10 @@ golden=../../host-tests/golden/hashes.txt
 elf=${CARGO_TARGET_DIR:-target}/thumbv7em-none-eabihf/release/springmesh-stm32f405
 source sizes.sh
 
-cargo build -q --release
-out=$(timeout 600 cargo run -q --release | tr -d '\r')
+# The emulator's build and runner (.cargo/qemu.toml); the hardware's are probe-rs and flip-link.
+qemu=(--release --config .cargo/qemu.toml)
+cargo build -q "${qemu[@]}"
+out=$(timeout 600 cargo run -q "${qemu[@]}" | tr -d '\r')
 echo "$out" | grep -v '^hash '
 echo "$out" | grep -q '^done, 0 failures$'
 [ "$(echo "$out" | grep -c ': 139 nodes 746 springs, 1000 ticks at 1 kHz, 0 periods missed, longest tick 0\.[0-9]* periods, 0 errors, ')" = 3 ] || {
@@ -34,7 +36,24 @@ data=$(arm-none-eabi-size -A "$elf" | awk '$1==".data"{print $2}')
 [ "$data" -le 16 ] || { echo ".data holds $data B: a static starts with non-zero bits" >&2; exit 1; }
 echo ".data holds $data B: the other statics start as zero bits"
 
+# The hardware build as `cargo hw` makes it (flip-link, defmt, panic-probe), run under QEMU.
 cargo build -q --release --features defmt
 read -r flash statics < <(sizes "$elf")
-timeout 600 cargo run -q --release --features defmt > /dev/null
-echo "defmt build (RTT; its log needs a probe): runs to 0 failures, flash $flash B, statics $statics B"
+timeout 600 cargo run -q --release --features defmt --config .cargo/qemu.toml \
+  --config 'target.thumbv7em-none-eabihf.linker="flip-link"' > /dev/null
+echo "defmt build (flip-link; RTT, its log needs a probe): runs to 0 failures, flash $flash B, statics $statics B"
+
+# The RTIC 2 loop (src/bin/rtic.rs), its tick from SysTick under QEMU: the same hashes, no
+# late tick.
+out=$(timeout 600 cargo qemu -q --bin rtic | tr -d '\r')
+echo "$out" | grep -v '^hash '
+echo "$out" | grep -q '^done, 0 failures$'
+[ "$(echo "$out" | grep -c '^rtic [a-z_ ]*: 1000 ticks at 1 kHz, 0 late, longest tick 0\.[0-9]* periods, 0 errors')" = 3 ] || {
+  echo "an RTIC loop ran a tick late, failed or ran short" >&2
+  exit 1
+}
+if ! diff <(echo "$out" | grep '^hash ') <(grep -E '^hash (haptic|proxy) ' "$golden"); then
+  echo "the RTIC loop's hashes differ from $golden" >&2
+  exit 1
+fi
+echo "RTIC loop hashes equal the host's ($(echo "$out" | grep -c '^hash ') rows)"

@@ -16,7 +16,7 @@ mkdir -p reports
 
 cargo build -q --release --features defmt
 read -r defmt_flash _ < <(sizes "$elf")
-cargo build -q --release
+cargo build -q --release --config .cargo/qemu.toml
 read -r flash statics < <(sizes "$elf")
 read -r vectors text rodata data < <(arm-none-eabi-size -A "$elf" |
   awk '$1==".vector_table"{v=$2} $1==".text"{t=$2} $1==".rodata"{r=$2} $1==".data"{d=$2} END{print v, t, r, d}')

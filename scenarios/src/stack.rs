@@ -6,6 +6,9 @@
 //! [`Painted::used_from_reset`] from the reset stack pointer). [`measure`] does both
 //! around one call with interrupts masked, so no exception frame is counted; a firmware that
 //! wants its interrupts' stack counted too paints before it enables them.
+//!
+//! Linked by flip-link, the stack lies below the statics and flip-link moves `_stack_end` to
+//! RAM's start and `_stack_start` to the statics' start, so the same painting measures it.
 
 use core::ptr::{addr_of, read_volatile, write_volatile};
 
@@ -48,13 +51,13 @@ pub fn paint() -> Painted {
 impl Painted {
     /// The bytes of stack used below the painter's stack pointer since [`paint`].
     pub fn used(&self) -> u32 {
-        (self.sp - self.deepest()) as u32
+        self.sp.saturating_sub(self.deepest()) as u32
     }
 
     /// The peak stack since [`paint`], from the reset stack pointer: the frames of `main`
     /// and of everything above the painter included, as the chip's RAM must hold them.
     pub fn used_from_reset(&self) -> u32 {
-        (addr_of!(_stack_start) as usize - self.deepest()) as u32
+        (addr_of!(_stack_start) as usize).saturating_sub(self.deepest()) as u32
     }
 
     /// The lowest address written since [`paint`].

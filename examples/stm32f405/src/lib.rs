@@ -6,6 +6,8 @@
 pub mod clock;
 pub mod cycles;
 pub mod report;
+pub mod tick;
+pub mod timebase;
 #[cfg(not(feature = "defmt"))]
 pub mod usart;
 

@@ -22,27 +22,7 @@ use springmesh::mesh::Mesh;
 use springmesh::Error;
 use springmesh_scenarios::golden;
 use springmesh_scenarios::haptic::{self, Haptic, Touch};
-use springmesh_scenarios::markers::{count_begin, count_end, count_split};
-use springmesh_stm32f405::cycles;
-
-/// What a run of the loop did.
-#[derive(Clone, Copy, Default)]
-pub struct Run {
-    /// Ticks run.
-    pub ticks: u32,
-    /// Periods that began while a tick was still running, summed over the ticks.
-    pub missed: u32,
-    /// The longest tick, in thousandths of a period (SysTick's count).
-    pub worst_permille: u32,
-    /// Ticks whose touch or step returned an error.
-    pub errors: u32,
-    /// Worst cycles of a tick, from entering the handler's work to its end (DWT).
-    pub worst_tick: u32,
-    /// Worst cycles of a mesh step (DWT).
-    pub worst_step: u32,
-    /// Largest device force (uN) the probe returned.
-    pub peak_force: u32,
-}
+use springmesh_stm32f405::tick::{self, Run};
 
 /// The loop's storage: the haptic scenario and the mesh it steps.
 struct Ticker {
@@ -57,15 +37,7 @@ struct Ticker {
 static mut TICKER: Ticker = Ticker {
     haptic: Haptic::new(),
     mesh: None,
-    run: Run {
-        ticks: 0,
-        missed: 0,
-        worst_permille: 0,
-        errors: 0,
-        worst_tick: 0,
-        worst_step: 0,
-        peak_force: 0,
-    },
+    run: Run::NONE,
     period: 0,
 };
 /// Ticks run so far: PendSV's count, which `run` waits on.
@@ -163,31 +135,12 @@ fn PendSV() {
         return;
     };
     let start = now();
-    count_begin();
-    let t0 = cycles::now();
-    let touched = t.haptic.touch(&mesh, k);
-    let t1 = cycles::now();
-    count_split();
-    let stepped = t.haptic.step(&mesh);
-    let t2 = cycles::now();
-    count_end();
+    tick::one(&mut t.haptic, &mesh, k, &mut t.run);
     let end = now();
-    let r = &mut t.run;
     let missed = end.0.wrapping_sub(start.0);
-    r.missed += missed;
     // SysTick counts down: the counter moved start - end, plus a period for each wrap.
     let length = (missed as u64 * t.period as u64 + start.1 as u64).saturating_sub(end.1 as u64);
-    let permille = (length * 1000 / t.period.max(1) as u64).min(u32::MAX as u64) as u32;
-    r.worst_permille = r.worst_permille.max(permille);
-    r.worst_tick = r.worst_tick.max(t2.wrapping_sub(t0));
-    r.worst_step = r.worst_step.max(t2.wrapping_sub(t1));
-    match touched {
-        // A finite force within the probe's limit (5 N): at most 5e6 uN.
-        Ok(f) => r.peak_force = r.peak_force.max((f.length() * 1.0e6) as u32),
-        Err(_) => r.errors += 1,
-    }
-    r.errors += stepped.is_err() as u32;
-    r.ticks = k + 1;
+    t.run.timed(missed, length, t.period);
     TICKS_RUN.store(k + 1, Ordering::Release);
 }
 
