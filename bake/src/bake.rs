@@ -12,8 +12,9 @@ use std::fmt::Write;
 pub type BakeModel = Model<8192, 65_536, 32_768>;
 
 /// Which nodes a bake pins: those whose x, y or z (m) is below `x_below`, `y_below` or
-/// `z_below` (an organ held at one end, or lying in a cradle).
-#[derive(Clone, Copy, Debug)]
+/// `z_below` (an organ held at one end, or lying in a cradle), and those at the positions
+/// `at` (the nodes of a gmsh physical group, `import::read_gmsh_groups`).
+#[derive(Clone, Debug)]
 pub struct Pins {
     /// Pin below this x (m); `-inf` for none.
     pub x_below: f32,
@@ -21,6 +22,8 @@ pub struct Pins {
     pub y_below: f32,
     /// Pin below this z (m); `-inf` for none.
     pub z_below: f32,
+    /// Pin the nodes at exactly these positions (m).
+    pub at: Vec<[f32; 3]>,
 }
 
 impl Pins {
@@ -29,11 +32,15 @@ impl Pins {
         x_below: f32::NEG_INFINITY,
         y_below: f32::NEG_INFINITY,
         z_below: f32::NEG_INFINITY,
+        at: Vec::new(),
     };
 
     /// Whether a node at rest position `p` (m) is pinned.
     pub fn holds(&self, p: springmesh::Vec3) -> bool {
-        p.x < self.x_below || p.y < self.y_below || p.z < self.z_below
+        p.x < self.x_below
+            || p.y < self.y_below
+            || p.z < self.z_below
+            || self.at.contains(&[p.x, p.y, p.z])
     }
 }
 
@@ -46,7 +53,7 @@ const BUILD_STACK: usize = 64 << 20;
 pub fn build(
     mesh: &Imported,
     material: &Material,
-    pins: Pins,
+    pins: &Pins,
 ) -> Result<Box<BakeModel>, springmesh::Error> {
     std::thread::scope(|s| {
         let builder = std::thread::Builder::new()
@@ -66,7 +73,7 @@ pub fn build(
 fn build_here(
     mesh: &Imported,
     material: &Material,
-    pins: Pins,
+    pins: &Pins,
 ) -> Result<Box<BakeModel>, springmesh::Error> {
     let mut m: Box<BakeModel> = Box::new(Model::new());
     let tables = TetMesh {

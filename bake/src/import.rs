@@ -330,57 +330,17 @@ pub fn read_tetgen(
 /// mshio reports no line numbers (a binary file has none), so errors name the file as a whole
 /// (line 0) and say what is wrong.
 pub fn read_gmsh(file: &Path, limits: Limits) -> Result<Imported, ImportError> {
-    let whole = |problem| ImportError {
-        file: file.into(),
-        line: 0,
-        problem,
-    };
-    let bytes =
-        std::fs::read(file).map_err(|e| whole(Problem::Syntax(format!("cannot read: {e}"))))?;
-    // mshio's message is a chain, outermost first ("During parsing ...", then the section,
-    // the element and what was wrong), then a hex dump: the chain is kept, on one line.
-    let msh = mshio::parse_msh_bytes(&bytes).map_err(|e| {
-        let text = e.to_string();
-        let chain: Vec<&str> = text
-            .lines()
-            .map(|l| l.trim().trim_end_matches([',', ':']))
-            .take_while(|l| !l.starts_with("Hex dump"))
-            .filter(|l| !l.is_empty())
-            .collect();
-        whole(Problem::Syntax(format!(
-            "not a gmsh 4.1 mesh (ASCII or binary): {}",
-            chain.join(": ")
-        )))
-    })?;
+    let whole = |problem| gmsh_error(file, problem);
+    let (_, msh) = parse_gmsh(file)?;
     let data = msh.data;
     let node_section = data
         .nodes
         .ok_or_else(|| whole(Problem::Syntax("no $Nodes section".into())))?;
     let tag = |t: u64| i64::try_from(t).unwrap_or(i64::MAX);
-    let mut nodes = Vec::new();
-    // Dense tags are not stored by mshio: they run from the smallest tag in file order.
-    let mut dense = node_section.min_node_tag;
-    for block in &node_section.node_blocks {
-        let mut tags = vec![0u64; block.nodes.len()];
-        match &block.node_tags {
-            Some(map) => {
-                for (t, &k) in map {
-                    if let Some(slot) = tags.get_mut(k) {
-                        *slot = *t;
-                    }
-                }
-            }
-            None => {
-                for slot in tags.iter_mut() {
-                    *slot = dense;
-                    dense += 1;
-                }
-            }
-        }
-        for (n, t) in block.nodes.iter().zip(tags) {
-            nodes.push((tag(t), [n.x, n.y, n.z], 0));
-        }
-    }
+    let nodes = tagged_nodes(&node_section)
+        .into_iter()
+        .map(|(t, p)| (tag(t), p, 0))
+        .collect();
     let mut tets = Vec::new();
     let mut surfaces = 0;
     for block in data.elements.iter().flat_map(|e| &e.element_blocks) {
@@ -410,6 +370,174 @@ pub fn read_gmsh(file: &Path, limits: Limits) -> Result<Imported, ImportError> {
         ))));
     }
     assemble(Raw { nodes, tets }, file, file, limits)
+}
+
+/// An error about a gmsh file as a whole: mshio reports no line numbers (line 0).
+fn gmsh_error(file: &Path, problem: Problem) -> ImportError {
+    ImportError {
+        file: file.into(),
+        line: 0,
+        problem,
+    }
+}
+
+/// A parsed gmsh file: sizes as u64, integers as i32, coordinates as f64.
+type Msh = mshio::MshFile<u64, i32, f64>;
+
+/// Reads and parses a gmsh 4.1 file; returns its bytes too (mshio skips `$PhysicalNames`).
+fn parse_gmsh(file: &Path) -> Result<(Vec<u8>, Msh), ImportError> {
+    let whole = |problem| gmsh_error(file, problem);
+    let bytes =
+        std::fs::read(file).map_err(|e| whole(Problem::Syntax(format!("cannot read: {e}"))))?;
+    // mshio's message is a chain, outermost first ("During parsing ...", then the section,
+    // the element and what was wrong), then a hex dump: the chain is kept, on one line.
+    let msh = mshio::parse_msh_bytes(&bytes).map_err(|e| {
+        let text = e.to_string();
+        let chain: Vec<&str> = text
+            .lines()
+            .map(|l| l.trim().trim_end_matches([',', ':']))
+            .take_while(|l| !l.starts_with("Hex dump"))
+            .filter(|l| !l.is_empty())
+            .collect();
+        whole(Problem::Syntax(format!(
+            "not a gmsh 4.1 mesh (ASCII or binary): {}",
+            chain.join(": ")
+        )))
+    })?;
+    Ok((bytes, msh))
+}
+
+/// Every node of a `$Nodes` section with its tag, in file order.
+fn tagged_nodes(section: &mshio::Nodes<u64, i32, f64>) -> Vec<(u64, [f64; 3])> {
+    let mut out = Vec::new();
+    // Dense tags are not stored by mshio: they run from the smallest tag in file order.
+    let mut dense = section.min_node_tag;
+    for block in &section.node_blocks {
+        let mut tags = vec![0u64; block.nodes.len()];
+        match &block.node_tags {
+            Some(map) => {
+                for (t, &k) in map {
+                    if let Some(slot) = tags.get_mut(k) {
+                        *slot = *t;
+                    }
+                }
+            }
+            None => {
+                for slot in tags.iter_mut() {
+                    *slot = dense;
+                    dense += 1;
+                }
+            }
+        }
+        for (n, t) in block.nodes.iter().zip(tags) {
+            out.push((t, [n.x, n.y, n.z]));
+        }
+    }
+    out
+}
+
+/// A gmsh physical group: what `--pin-group` pins.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhysicalGroup {
+    /// Its dimension: 0 points, 1 curves, 2 surfaces, 3 volumes.
+    pub dim: i32,
+    /// Its tag.
+    pub tag: i32,
+    /// Its name, from `$PhysicalNames`, if it has one.
+    pub name: Option<String>,
+    /// The positions, in the file's units, of the nodes of its elements, each once.
+    pub nodes: Vec<[f32; 3]>,
+}
+
+impl fmt::Display for PhysicalGroup {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let kind = ["point", "curve", "surface", "volume"]
+            .get(self.dim as usize)
+            .unwrap_or(&"entity");
+        match &self.name {
+            Some(n) => write!(f, "{n:?} ({kind} {})", self.tag),
+            None => write!(f, "{} ({kind}, no name)", self.tag),
+        }
+    }
+}
+
+/// The physical groups of a gmsh 4.1 file, ASCII or binary, with the nodes of the elements
+/// of each: those of every entity whose physical tags name it (`$Entities`), their names from
+/// `$PhysicalNames`. Sorted by dimension and tag.
+pub fn read_gmsh_groups(file: &Path) -> Result<Vec<PhysicalGroup>, ImportError> {
+    let (bytes, msh) = parse_gmsh(file)?;
+    let data = msh.data;
+    // As `assemble` converts them, so that a group's positions are the mesh's, bit for bit.
+    let positions: HashMap<u64, [f32; 3]> = data
+        .nodes
+        .iter()
+        .flat_map(tagged_nodes)
+        .map(|(t, p)| (t, p.map(|c| c as f32)))
+        .collect();
+    // (dimension, entity tag) -> physical tags.
+    let mut physical: HashMap<(i32, i32), Vec<i32>> = HashMap::new();
+    if let Some(e) = &data.entities {
+        let points = e.points.iter().map(|x| ((0, x.tag), &x.physical_tags));
+        let curves = e.curves.iter().map(|x| ((1, x.tag), &x.physical_tags));
+        let surfaces = e.surfaces.iter().map(|x| ((2, x.tag), &x.physical_tags));
+        let volumes = e.volumes.iter().map(|x| ((3, x.tag), &x.physical_tags));
+        for (key, tags) in points.chain(curves).chain(surfaces).chain(volumes) {
+            physical.insert(key, tags.clone());
+        }
+    }
+    let names = physical_names(&bytes);
+    let mut groups: HashMap<(i32, i32), HashSet<u64>> = HashMap::new();
+    for (dim, tag) in names.keys() {
+        groups.entry((*dim, *tag)).or_default();
+    }
+    for block in data.elements.iter().flat_map(|e| &e.element_blocks) {
+        let key = (block.entity_dim, block.entity_tag);
+        for &p in physical.get(&key).into_iter().flatten() {
+            let nodes = groups.entry((block.entity_dim, p.abs())).or_default();
+            for e in &block.elements {
+                nodes.extend(e.nodes.iter().copied());
+            }
+        }
+    }
+    let mut out: Vec<PhysicalGroup> = groups
+        .into_iter()
+        .map(|((dim, tag), nodes)| {
+            let mut tags: Vec<u64> = nodes.into_iter().collect();
+            tags.sort_unstable();
+            PhysicalGroup {
+                dim,
+                tag,
+                name: names.get(&(dim, tag)).cloned(),
+                nodes: tags
+                    .iter()
+                    .filter_map(|t| positions.get(t).copied())
+                    .collect(),
+            }
+        })
+        .collect();
+    out.sort_by_key(|g| (g.dim, g.tag));
+    Ok(out)
+}
+
+/// `$PhysicalNames`: `(dimension, tag) -> name`. The section is text in binary files too.
+fn physical_names(bytes: &[u8]) -> HashMap<(i32, i32), String> {
+    let text = String::from_utf8_lossy(bytes);
+    let mut names = HashMap::new();
+    let Some(start) = text.find("$PhysicalNames") else {
+        return names;
+    };
+    let section = &text[start..];
+    let section = &section[..section.find("$EndPhysicalNames").unwrap_or(section.len())];
+    for line in section.lines().skip(2) {
+        let mut parts = line.trim().splitn(3, char::is_whitespace);
+        let (Some(dim), Some(tag), Some(name)) = (parts.next(), parts.next(), parts.next()) else {
+            continue;
+        };
+        if let (Ok(dim), Ok(tag)) = (dim.parse(), tag.parse()) {
+            names.insert((dim, tag), name.trim().trim_matches('"').to_string());
+        }
+    }
+    names
 }
 
 /// What a volume block of `count` elements of `kind` other than 4-node tetrahedra is.

@@ -107,12 +107,7 @@ fn cli_bake_prints_the_body_and_pins_by_y() {
         "{stdout}"
     );
     assert!(stdout.contains("stable position Verlet step "), "{stdout}");
-    let pinned: usize = stdout
-        .split(" pinned")
-        .next()
-        .and_then(|s| s.rsplit(", ").next())
-        .and_then(|n| n.parse().ok())
-        .expect("a pinned count");
+    let pinned = pinned_count(&stdout);
     assert!(pinned > 0 && pinned < 139, "{stdout}");
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(
@@ -130,5 +125,150 @@ fn cli_bake_refuses_a_scale_of_zero() {
     let (code, _, stderr) = bake_lobe(&["--material", "liver", "--scale", "0"], &out);
     assert_eq!(code, 1, "{stderr}");
     assert!(stderr.contains("--scale 0"), "{stderr}");
+    assert!(!out.exists());
+}
+
+/// The cube of five tetrahedra (1 cm) of the import tests, with a Physical Surface "fixed"
+/// (one triangle of its bottom face: nodes 10, 11 and 12, not 13) and a Physical Volume
+/// "body", named in `$PhysicalNames` and tied to their entities in `$Entities`.
+const GROUPS_MSH: &str = "$MeshFormat
+4.1 0 8
+$EndMeshFormat
+$PhysicalNames
+2
+2 1 \"fixed\"
+3 2 \"body\"
+$EndPhysicalNames
+$Entities
+0 0 1 1
+1 0 0 0 0.01 0.01 0 1 1 0
+1 0 0 0 0.01 0.01 0.01 1 2 1 1
+$EndEntities
+$Nodes
+2 8 10 17
+3 1 0 4
+10
+11
+12
+13
+0 0 0
+0.01 0 0
+0 0.01 0
+0.01 0.01 0
+3 1 0 4
+14
+15
+16
+17
+0 0 0.01
+0.01 0 0.01
+0 0.01 0.01
+0.01 0.01 0.01
+$EndNodes
+$Elements
+2 6 1 6
+2 1 2 1
+1 10 11 12
+3 1 4 5
+2 10 11 12 14
+3 13 12 11 17
+4 14 17 16 12
+5 15 11 17 14
+6 11 17 12 14
+$EndElements
+";
+
+/// [`GROUPS_MSH`] written to the temporary folder.
+fn groups_file() -> std::path::PathBuf {
+    let file = std::env::temp_dir().join(format!("springmesh-groups-{}.msh", std::process::id()));
+    std::fs::write(&file, GROUPS_MSH).unwrap();
+    file
+}
+
+/// `bake --gmsh MSH --material liver --pin-group GROUP --out OUT`.
+fn bake_group(msh: &std::path::Path, group: &str, out: &std::path::Path) -> (i32, String, String) {
+    let (msh, out) = (msh.to_str().unwrap(), out.to_str().unwrap());
+    let args = [
+        "--gmsh",
+        msh,
+        "--material",
+        "liver",
+        "--pin-group",
+        group,
+        "--out",
+        out,
+    ];
+    run(env!("CARGO_BIN_EXE_bake"), &args)
+}
+
+/// The pinned count of a bake's first line: `N nodes, S springs, T tetrahedra, P pinned, ...`.
+fn pinned_count(stdout: &str) -> usize {
+    stdout
+        .split(" pinned")
+        .next()
+        .and_then(|s| s.rsplit(", ").next())
+        .and_then(|n| n.parse().ok())
+        .expect("a pinned count")
+}
+
+/// Pinning by physical group, by name and by tag: the group's three nodes, and only those
+/// (the fourth node of the bottom face, at z = 0 too, stays free).
+#[test]
+fn cli_bake_pins_a_gmsh_physical_group_by_name_or_tag() {
+    let msh = groups_file();
+    let groups = springmesh_bake::import::read_gmsh_groups(&msh).unwrap();
+    let names: Vec<String> = groups.iter().map(|g| g.to_string()).collect();
+    assert_eq!(names, ["\"fixed\" (surface 1)", "\"body\" (volume 2)"]);
+    assert_eq!(
+        groups[0].nodes,
+        [[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.0, 0.01, 0.0]]
+    );
+    assert_eq!(groups[1].nodes.len(), 8);
+    for want in ["fixed", "1"] {
+        let out = out_file(&format!("group-{want}"));
+        let (code, stdout, stderr) = bake_group(&msh, want, &out);
+        assert_eq!(code, 0, "{stderr}");
+        assert_eq!(pinned_count(&stdout), 3, "{stdout}");
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert!(
+            text.contains(&format!("nodes with in physical group {want:?} pinned")),
+            "{}",
+            &text[..400]
+        );
+        let _ = std::fs::remove_file(&out);
+    }
+    let mesh = springmesh_bake::import::read_gmsh(&msh, Default::default()).unwrap();
+    let pins = springmesh_bake::bake::Pins {
+        at: groups[0].nodes.clone(),
+        ..springmesh_bake::bake::Pins::NONE
+    };
+    let model = springmesh_bake::bake::build(&mesh, &springmesh::Material::LIVER, &pins).unwrap();
+    let pinned: Vec<[f32; 3]> = (0..model.node_count() as u16)
+        .filter(|&i| model.is_pinned(i))
+        .map(|i| model.rest_positions()[i as usize].into())
+        .collect();
+    assert_eq!(pinned, groups[0].nodes);
+    let _ = std::fs::remove_file(&msh);
+}
+
+/// A group the file does not have: one line that lists the groups it has, exit 1, nothing
+/// written.
+#[test]
+fn cli_bake_refuses_an_unknown_physical_group_by_listing_the_groups() {
+    let msh = groups_file();
+    let out = out_file("group-none");
+    let (code, stdout, stderr) = bake_group(&msh, "clamp", &out);
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("--pin-group \"clamp\"")
+            && stderr.contains("\"fixed\" (surface 1), \"body\" (volume 2)"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    let _ = std::fs::remove_file(&msh);
+    let (code, _, stderr) = bake_lobe(&["--material", "liver", "--pin-group", "fixed"], &out);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("--pin-group needs --gmsh"), "{stderr}");
     assert!(!out.exists());
 }

@@ -15,6 +15,7 @@ fn data(name: &str) -> PathBuf {
 }
 
 /// A baked mesh the scenarios crate holds (the firmware reads the same file).
+#[cfg(feature = "libm")]
 fn baked_file(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../scenarios/data")
@@ -69,7 +70,7 @@ fn import_sample_counts_volume_and_mass_match_independent_values() {
     assert_eq!(mesh.nodes.len(), data_lines("lobe.1.node"));
     assert_eq!(mesh.tetrahedra.len(), data_lines("lobe.1.ele"));
     assert_eq!((mesh.nodes.len(), mesh.tetrahedra.len()), (840, 3243));
-    let m = bake::build(&mesh, &Material::LIVER, bake::Pins::NONE).unwrap();
+    let m = bake::build(&mesh, &Material::LIVER, &bake::Pins::NONE).unwrap();
     let volume: f64 = m.tetrahedra().iter().map(|t| t.rest_volume() as f64).sum();
     let want = surface_volume();
     println!(
@@ -547,7 +548,7 @@ mod bit_for_bit {
         let model = bake::build(
             &import::reverse_cuthill_mckee(&mesh),
             &Material::LIVER,
-            pins,
+            &pins,
         );
         let fresh = bake::source(&model.unwrap(), "").unwrap();
         let tables = |s: &str| {
@@ -571,7 +572,7 @@ mod bit_for_bit {
         bake::build(
             &import::reverse_cuthill_mckee(&sample()),
             &Material::LIVER,
-            bake::Pins {
+            &bake::Pins {
                 x_below: -0.02,
                 ..bake::Pins::NONE
             },

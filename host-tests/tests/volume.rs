@@ -386,7 +386,7 @@ fn volume_tetgen_bar_takes_the_materials_youngs_modulus_and_poissons_ratio() {
             x_below: 1.0e-4,
             ..bake::Pins::NONE
         };
-        let mut m = bake::build(&mesh, &material, pins).unwrap();
+        let mut m = bake::build(&mesh, &material, &pins).unwrap();
         let rest = m.rest_positions().to_vec();
         let far = |i: u16| rest[i as usize].x as f64 > length - 1.0e-4;
         let mut force = vec![0.0f32; rest.len()];
@@ -484,7 +484,7 @@ fn volume_baked_lobe_takes_the_materials_youngs_modulus_and_poissons_ratio_on_ea
                 None => Material::LIVER,
                 Some(n) => Material::LIVER.with_poissons_ratio(n).with_volume_term(),
             };
-            let m = bake::build(&mesh, &material, bake::Pins::NONE).unwrap();
+            let m = bake::build(&mesh, &material, &bake::Pins::NONE).unwrap();
             let a = axes(&*m);
             let e = a.map(|(e, _)| e / material.youngs_modulus as f64);
             let lateral = a.map(|(_, n)| 0.5 * (n[0] + n[1]));

@@ -4,7 +4,7 @@
 //! cargo run -q --release -p springmesh-bake -- \
 //!     (--tetgen BASE | --gmsh FILE.msh) --material liver|gallbladder|E,RHO \
 //!     [--poissons-ratio NU] [--pin-x-below X] [--pin-y-below Y] [--pin-z-below Z] \
-//!     [--scale S] [--force] [--no-reorder] --out FILE.rs
+//!     [--pin-group NAME]... [--scale S] [--force] [--no-reorder] --out FILE.rs
 //! ```
 //! `BASE` names `BASE.node` and `BASE.ele`; `E` in Pa, `RHO` in kg/m^3, `X`, `Y` and `Z` in m.
 //! A body outside 1 mm to 1 m across is refused unless `--force`: its file is most likely in
@@ -50,6 +50,10 @@ struct Args {
     /// Pin every node whose z (m) is below this.
     #[arg(long, value_name = "Z", allow_negative_numbers = true, default_value_t = f32::NEG_INFINITY)]
     pin_z_below: f32,
+    /// Pin every node of the gmsh physical group of this name (or tag), such as a Physical
+    /// Surface where the organ is held; may be given more than once.
+    #[arg(long, value_name = "NAME")]
+    pin_group: Vec<String>,
     /// Multiply the file's coordinates by this to get metres (0.001 for a file in mm); the
     /// pins are in metres, after it.
     #[arg(long, value_name = "S", default_value_t = 1.0)]
@@ -113,12 +117,13 @@ fn step_time(m: &bake::BakeModel) -> Option<f64> {
     times.get(2).copied()
 }
 
-/// The pin rule as the provenance line states it: `x < X m`, `z < Z m`, both, ...
-fn pinned_rule(p: bake::Pins) -> String {
+/// The pin rule as the provenance line states it: `x < X m`, `z < Z m`, a group, ...
+fn pinned_rule(p: &bake::Pins, groups: &[String]) -> String {
     let rules: Vec<String> = [("x", p.x_below), ("y", p.y_below), ("z", p.z_below)]
         .iter()
         .filter(|(_, v)| v.is_finite())
         .map(|(axis, v)| format!("{axis} < {v} m"))
+        .chain(groups.iter().map(|g| format!("in physical group {g:?}")))
         .collect();
     if rules.is_empty() {
         "x < -inf m".into()
@@ -167,10 +172,11 @@ fn bake_it() {
     };
     material.validate().unwrap_or_else(|e| fail(e));
     let out = args.out;
-    let pins = bake::Pins {
+    let mut pins = bake::Pins {
         x_below: args.pin_x_below,
         y_below: args.pin_y_below,
         z_below: args.pin_z_below,
+        at: Vec::new(),
     };
     if !(args.scale.is_finite() && args.scale > 0.0) {
         fail(format!("--scale {}: must be a positive number", args.scale));
@@ -192,6 +198,31 @@ fn bake_it() {
         ),
         (None, None) => fail("give --tetgen or --gmsh"),
     };
+    if args.gmsh.is_none() && !args.pin_group.is_empty() {
+        fail("--pin-group needs --gmsh: a TetGen mesh has no physical groups");
+    }
+    if let (Some(file), false) = (&args.gmsh, args.pin_group.is_empty()) {
+        let groups = import::read_gmsh_groups(file).unwrap_or_else(|e| fail(e));
+        for want in &args.pin_group {
+            let named = |g: &&import::PhysicalGroup| {
+                g.name.as_deref() == Some(want.as_str()) || g.tag.to_string() == *want
+            };
+            let Some(group) = groups.iter().find(named) else {
+                let known: Vec<String> = groups.iter().map(|g| g.to_string()).collect();
+                fail(format!(
+                    "--pin-group {want:?}: {} has no such physical group ({})",
+                    file.display(),
+                    if known.is_empty() {
+                        "it has none".to_string()
+                    } else {
+                        format!("it has {}", known.join(", "))
+                    }
+                ))
+            };
+            pins.at
+                .extend(group.nodes.iter().map(|p| p.map(|c| c * args.scale)));
+        }
+    }
     for p in &mut mesh.nodes {
         *p = p.map(|c| c * args.scale);
     }
@@ -212,8 +243,8 @@ fn bake_it() {
         mesh.clone()
     };
     let before =
-        bake::build(&mesh, &material, pins).unwrap_or_else(|e| fail(format!("build failed: {e}")));
-    let model = bake::build(&reordered, &material, pins)
+        bake::build(&mesh, &material, &pins).unwrap_or_else(|e| fail(format!("build failed: {e}")));
+    let model = bake::build(&reordered, &material, &pins)
         .unwrap_or_else(|e| fail(format!("build failed: {e}")));
     let provenance = format!(
         "Baked by `cargo run -q --release -p springmesh-bake -- {}`: do not edit.\nSource: {source}; {} nodes, {} tetrahedra ({} reoriented on import), {}.\nMaterial: {material:?}; nodes with {} pinned.",
@@ -222,7 +253,7 @@ fn bake_it() {
         mesh.tetrahedra.len(),
         mesh.reoriented.len(),
         if reorder { "reordered by reverse Cuthill-McKee" } else { "in file order" },
-        pinned_rule(pins),
+        pinned_rule(&pins, &args.pin_group),
     );
     let text = bake::source(&model, &provenance)
         .unwrap_or_else(|e| fail(format!("the mesh's boundary: {e}")));
