@@ -272,3 +272,64 @@ fn cli_bake_refuses_an_unknown_physical_group_by_listing_the_groups() {
     assert!(stderr.contains("--pin-group needs --gmsh"), "{stderr}");
     assert!(!out.exists());
 }
+
+/// Bad gmsh files at the command line: a truncated one, a bad number, a gmsh 2.2 file, a
+/// second-order mesh and a file of surface elements alone. Each is one line that says what is
+/// wrong, exit 1, and no output file.
+#[test]
+fn cli_bake_refuses_bad_gmsh_files_in_one_line_and_writes_nothing() {
+    let elements = |body: &str| {
+        let start = GROUPS_MSH.find("$Elements\n").unwrap() + "$Elements\n".len();
+        let end = GROUPS_MSH.find("$EndElements").unwrap();
+        format!("{}{body}{}", &GROUPS_MSH[..start], &GROUPS_MSH[end..])
+    };
+    let cut = GROUPS_MSH.find("4 14 17 16 12").unwrap() + 4;
+    let cases = [
+        ("truncated", GROUPS_MSH[..cut].to_string(), "element"),
+        (
+            "number",
+            GROUPS_MSH.replace("0.01 0 0\n", "0.01 x 0\n"),
+            "not a gmsh 4.1 mesh",
+        ),
+        (
+            "old",
+            GROUPS_MSH.replace("4.1 0 8", "2.2 0 8"),
+            "not a gmsh 4.1 mesh",
+        ),
+        (
+            "tet10",
+            elements("1 1 1 1\n3 1 11 1\n2 10 11 12 14 13 15 16 17 10 11\n"),
+            "1 Tet10 elements (higher-order tetrahedra: mesh with -order 1)",
+        ),
+        (
+            "surface",
+            elements("1 1 1 1\n2 1 2 1\n1 10 11 12\n"),
+            "no tetrahedra",
+        ),
+    ];
+    for (name, text, says) in cases {
+        let msh =
+            std::env::temp_dir().join(format!("springmesh-{name}-{}.msh", std::process::id()));
+        std::fs::write(&msh, text).unwrap();
+        let out = out_file(&format!("gmsh-{name}"));
+        let (code, stdout, stderr) = run(
+            env!("CARGO_BIN_EXE_bake"),
+            &[
+                "--gmsh",
+                msh.to_str().unwrap(),
+                "--material",
+                "liver",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+        );
+        let _ = std::fs::remove_file(&msh);
+        assert_eq!(code, 1, "{name}: {stdout}{stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "{name}: {stderr}");
+        assert!(stderr.contains(says), "{name}: {stderr}");
+        assert!(
+            !out.exists() && !out.with_extension("rs.part").exists(),
+            "{name}"
+        );
+    }
+}

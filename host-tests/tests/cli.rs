@@ -45,3 +45,22 @@ fn cli_reproduce_into_a_file_is_one_line_and_exit_1() {
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
     assert!(stderr.contains("--out names a folder"), "{stderr}");
 }
+
+/// `bench_table` with no criterion results: one line that says what to run, exit 1.
+#[test]
+fn cli_bench_table_without_results_is_one_line_and_exit_1() {
+    let empty = std::env::temp_dir().join(format!("springmesh-criterion-{}", std::process::id()));
+    std::fs::create_dir_all(&empty).unwrap();
+    let (code, stdout, stderr) = run(
+        env!("CARGO_BIN_EXE_bench_table"),
+        &["--criterion", empty.to_str().unwrap()],
+    );
+    let _ = std::fs::remove_dir(&empty);
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("run cargo bench --bench step first"),
+        "{stderr}"
+    );
+    assert!(stdout.is_empty(), "{stdout}");
+}

@@ -4,7 +4,7 @@
 //! `cargo bench --bench step && cargo run -p springmesh-host-tests --bin bench_table`
 
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 const INTEGRATORS: [&str; 7] = [
     "explicit_euler",
@@ -27,11 +27,22 @@ fn number(path: &Path, a: &str, b: &str) -> f64 {
 
 /// Turns the criterion results of `cargo bench --bench step` into the README's table.
 #[derive(clap::Parser)]
-struct Args {}
+struct Args {
+    /// Criterion's output folder [default: CARGO_TARGET_DIR/criterion, or the repository's
+    /// target/criterion].
+    #[arg(long, value_name = "DIR")]
+    criterion: Option<PathBuf>,
+}
 
 fn main() {
-    let Args {} = springmesh_host_tests::parse_args();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/criterion/step");
+    let args: Args = springmesh_host_tests::parse_args();
+    let criterion = args.criterion.unwrap_or_else(|| {
+        std::env::var_os("CARGO_TARGET_DIR")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target"))
+            .join("criterion")
+    });
+    let root = criterion.join("step");
     let mut sizes: Vec<u64> = fs::read_dir(root.join(INTEGRATORS[0]))
         .unwrap_or_else(|_| {
             eprintln!(
