@@ -48,6 +48,8 @@ pub enum Param {
     Limit,
     /// A device's delay (ticks).
     Delay,
+    /// A coefficient of friction (1).
+    Friction,
 }
 
 /// Which fixed capacity a [`Error::CapacityExceeded`] is about. More may come.

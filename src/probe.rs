@@ -62,7 +62,7 @@
 //! No loop depends on the state beyond these caps.
 
 use crate::contact::boundary::Boundary;
-use crate::contact::proxy::{self, Contact, ProxySettings};
+use crate::contact::proxy::{self, Anchor, Contact, ProxySettings};
 use crate::error::{finite_vec, non_negative, positive, Capacity, Error, Param};
 use crate::load::Load;
 use crate::math::Vec3;
@@ -181,6 +181,8 @@ pub struct Probe<const G: usize> {
     /// The surface contact of the last [`surface_tick`](Probe::surface_tick); the coupled
     /// nodes are its reaction's patch.
     contact: Option<Contact>,
+    /// Where friction holds the proxy, while in contact with friction on.
+    anchor: Option<Anchor>,
     /// The device port: the passivity observer and controller ([`Probe::set_port`]).
     port: Port,
 }
@@ -214,6 +216,7 @@ impl<const G: usize> Probe<G> {
             carrying: false,
             proxy_settings: ProxySettings::DEFAULT,
             contact: None,
+            anchor: None,
             port: Port::new(PortSettings::DEFAULT),
         }
     }
@@ -266,9 +269,13 @@ impl<const G: usize> Probe<G> {
         Ok(())
     }
 
-    /// Sets how surface contact renders ([`ProxySettings`]); kept by `configure`.
-    pub fn set_proxy(&mut self, settings: ProxySettings) {
+    /// Sets how surface contact renders ([`ProxySettings`]); kept by `configure`. Refused,
+    /// with the probe unchanged, as [`ProxySettings::check`] says.
+    pub fn set_proxy(&mut self, settings: ProxySettings) -> Result<(), Error> {
+        settings.check()?;
         self.proxy_settings = settings;
+        self.anchor = None;
+        Ok(())
     }
 
     /// Sets the device port ([`port`](crate::port)): the passivity controller on or off, the
@@ -380,6 +387,7 @@ impl<const G: usize> Probe<G> {
     pub fn release(&mut self) {
         self.coupled.clear();
         self.contact = None;
+        self.anchor = None;
         self.mode = Mode::Contact;
     }
 
@@ -410,7 +418,7 @@ impl<const G: usize> Probe<G> {
     /// let mut probe: Probe<4> = Probe::new();
     /// probe.configure(ProbeSettings::new(5.0, 0.0, 1.0, 1.0, 1.0e-3), &mesh, &mut state)?;
     /// // The cube's own faces, unshaded (its edges' vertex normals lean out).
-    /// probe.set_proxy(ProxySettings { faceted: true });
+    /// probe.set_proxy(ProxySettings { faceted: true, ..ProxySettings::DEFAULT })?;
     /// // A 2 mm tool above the top face, between its nodes, then 1 mm into it.
     /// let above = Tool::new(Vec3::new(0.005, 0.007, 0.0225), 0.002);
     /// assert_eq!(probe.surface_tick(&mesh, &boundary, &state, above)?, Vec3::ZERO);
@@ -448,6 +456,9 @@ impl<const G: usize> Probe<G> {
             None => proxy::find(boundary, x, p, r, how),
         };
         self.saturated = false;
+        if self.contact.is_none() {
+            self.anchor = None;
+        }
         match self.contact {
             Some(c) => {
                 self.carrying = false;
@@ -548,6 +559,7 @@ impl<const G: usize> Probe<G> {
         self.last = Vec3::ZERO;
         self.last_tool = None;
         self.contact = None;
+        self.anchor = None;
         self.port.interrupt();
     }
 
@@ -670,7 +682,7 @@ impl<const G: usize> Probe<G> {
     /// against the contact point as the corners now lie (a fast tick's tool moves, its nodes
     /// do not), along the contact's normal, pushing only. `None` out of surface contact.
     fn surface_force<const N: usize>(
-        &self,
+        &mut self,
         state: &State<N>,
         tool: Tool,
         v_tool: Vec3,
@@ -687,7 +699,20 @@ impl<const G: usize> Probe<G> {
         let depth = tool.radius - (tool.position - point).dot(n);
         let f = (self.settings.stiffness * depth + self.settings.damping * (v - v_tool).dot(n))
             .max(0.0);
-        Some(-n * f)
+        if !self.proxy_settings.friction() {
+            return Some(-n * f);
+        }
+        let (anchor, drag) = proxy::friction(
+            &self.proxy_settings,
+            state.positions(),
+            &c,
+            point,
+            f,
+            self.settings.stiffness,
+            self.anchor,
+        );
+        self.anchor = Some(anchor);
+        Some(-n * f + drag)
     }
 }
 

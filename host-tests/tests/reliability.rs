@@ -644,9 +644,12 @@ fn touch_a_surface(g: &mut Gen, probe: &mut springmesh::Probe<4>) -> Result<(), 
     let settings = springmesh::ProbeSettings::new(g.pos(), 0.0, g.extreme(), g.extreme(), 1e-3);
     let mut scratch = m.state().clone();
     probe.configure(settings, &mesh, &mut scratch)?;
+    let mu = g.below(3) as f32 * 0.5;
     probe.set_proxy(springmesh::contact::ProxySettings {
         faceted: g.below(2) == 0,
-    });
+        static_friction: mu,
+        dynamic_friction: 0.5 * mu,
+    })?;
     let corner = mesh.rest_positions()[g.below(12) as usize];
     for _ in 0..4 {
         let position = if g.below(3) == 0 {

@@ -18,4 +18,4 @@ pub mod boundary;
 pub mod proxy;
 
 pub use boundary::{Boundary, BoundaryBuffer, NO_NEIGHBOUR};
-pub use proxy::{Contact, ProxySettings};
+pub use proxy::{Anchor, Contact, ProxySettings};

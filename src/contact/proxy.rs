@@ -19,6 +19,15 @@
 //! Force shading (Morgenbesser & Srinivasan 1996): the force's direction is the normal
 //! interpolated from the contact triangle's vertex normals (each the area-weighted sum of the
 //! face normals around it), so a faceted surface feels smooth across its edges.
+//!
+//! Coulomb friction, off by default (CHAI3D's finger-proxy, after Salisbury, Brock, Massie,
+//! Swarup & Zilles 1995): an anchor on the surface, tied to the tissue by barycentric weights,
+//! holds the proxy back. The device feels the coupling stiffness times the tangential offset
+//! from the anchor to the contact point; while that is within `static_friction` times the
+//! normal force the anchor sticks, and past it the anchor slides after the contact point to
+//! where the force is `dynamic_friction` times the normal force, and keeps sliding at that
+//! force until the tool comes to rest within it. The mesh feels the opposite,
+//! dragged along. About thirty flops a tick, and two divisions more on a tick it slides.
 
 use crate::contact::boundary::{Boundary, NO_NEIGHBOUR};
 use crate::math::Vec3;
@@ -51,11 +60,135 @@ pub struct ProxySettings {
     /// along the normal interpolated from the vertex normals (force shading, the default).
     /// `false` by default, so that a probe's default settings are zero bits (`.bss`).
     pub faceted: bool,
+    /// Coefficient of static friction (1): the tangential force, as a share of the normal
+    /// force, up to which the proxy sticks. 0 (no friction) by default.
+    pub static_friction: f32,
+    /// Coefficient of dynamic friction (1), at most `static_friction`: the tangential force,
+    /// as a share of the normal force, while the proxy slides. 0 by default.
+    pub dynamic_friction: f32,
 }
 
 impl ProxySettings {
-    /// Shaded.
-    pub const DEFAULT: ProxySettings = ProxySettings { faceted: false };
+    /// Shaded, no friction.
+    pub const DEFAULT: ProxySettings = ProxySettings {
+        faceted: false,
+        static_friction: 0.0,
+        dynamic_friction: 0.0,
+    };
+
+    /// Refuses a coefficient of friction that is negative or not finite, or a dynamic one
+    /// above the static one (`OutOfRange(Param::Friction)`).
+    ///
+    /// ```
+    /// use springmesh::contact::ProxySettings;
+    /// use springmesh::{Error, Param};
+    /// let rubbery = ProxySettings { static_friction: 0.6, dynamic_friction: 0.4, ..ProxySettings::DEFAULT };
+    /// assert_eq!(rubbery.check(), Ok(()));
+    /// let odd = ProxySettings { dynamic_friction: 0.8, ..rubbery };
+    /// assert_eq!(odd.check(), Err(Error::OutOfRange(Param::Friction)));
+    /// ```
+    pub fn check(&self) -> Result<(), crate::Error> {
+        let (s, d) = (self.static_friction, self.dynamic_friction);
+        if s.is_finite() && d.is_finite() && s >= 0.0 && d >= 0.0 && d <= s {
+            Ok(())
+        } else {
+            Err(crate::Error::OutOfRange(crate::Param::Friction))
+        }
+    }
+
+    /// Whether the proxy has friction.
+    pub fn friction(&self) -> bool {
+        self.static_friction > 0.0
+    }
+}
+
+/// Where friction holds the proxy: a point tied to the tissue by barycentric weights (which
+/// may leave the triangle's edges: the plane of its corners carries it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Anchor {
+    /// The nodes the anchor moves with.
+    pub corners: [u16; 3],
+    /// Its barycentric weights (1) on them.
+    pub weights: [f32; 3],
+    /// Whether it slid on the last tick: then the dynamic share bounds the force until the
+    /// tool comes to rest within it (CHAI3D's finger-proxy), so a steady slide is felt at
+    /// the dynamic share, not as stick-slip between the two.
+    pub sliding: bool,
+}
+
+impl Anchor {
+    /// Its position (m) on the deformed surface; `None` for a corner outside `x`.
+    pub fn position(&self, x: &[Vec3]) -> Option<Vec3> {
+        let mut p = Vec3::ZERO;
+        for (&i, w) in self.corners.iter().zip(self.weights) {
+            p += *x.get(i as usize)? * w;
+        }
+        Some(p)
+    }
+}
+
+/// The barycentric weights of `q` in the plane of triangle `abc` (Ericson, Real-Time Collision
+/// Detection, 3.4): outside the triangle some are negative. A degenerate triangle gives its
+/// first corner.
+pub(crate) fn weights(q: Vec3, [a, b, c]: [Vec3; 3]) -> [f32; 3] {
+    let (v0, v1, v2) = (b - a, c - a, q - a);
+    let (d00, d01, d11) = (v0.dot(v0), v0.dot(v1), v1.dot(v1));
+    let (d20, d21) = (v2.dot(v0), v2.dot(v1));
+    let denom = d00 * d11 - d01 * d01;
+    if denom.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
+        return [1.0, 0.0, 0.0];
+    }
+    let v = (d11 * d20 - d01 * d21) / denom;
+    let w = (d00 * d21 - d01 * d20) / denom;
+    [1.0 - v - w, v, w]
+}
+
+/// Coulomb friction at contact `c` (point `point`, m) under a normal force `normal_force`
+/// (N) for a coupling `stiffness` (N/m): the anchor after this tick and the tangential force
+/// (N) the mesh feels (the device the opposite). `anchor` is the last tick's, `None` at
+/// first contact.
+pub(crate) fn friction(
+    settings: &ProxySettings,
+    x: &[Vec3],
+    c: &Contact,
+    point: Vec3,
+    normal_force: f32,
+    stiffness: f32,
+    anchor: Option<Anchor>,
+) -> (Anchor, Vec3) {
+    let here = Anchor {
+        corners: c.corners,
+        weights: c.weights,
+        sliding: false,
+    };
+    let held = anchor.and_then(|a| a.position(x)).unwrap_or(point);
+    let n = c.normal;
+    let d = point - held;
+    let offset = d - n * d.dot(n);
+    let length = offset.length();
+    let share = match anchor {
+        Some(a) if a.sliding => settings.dynamic_friction,
+        _ => settings.static_friction,
+    };
+    if stiffness * length <= share * normal_force {
+        let stuck = Anchor {
+            sliding: false,
+            ..anchor.unwrap_or(here)
+        };
+        return (stuck, offset * stiffness);
+    }
+    // Slides: the anchor follows to where the force is the dynamic friction's.
+    let reach = settings.dynamic_friction * normal_force / stiffness;
+    let kept = offset * (reach / length);
+    let to = point - kept;
+    let corners = [0, 1, 2].map(|k| x.get(c.corners[k] as usize).copied().unwrap_or(point));
+    let slid = Anchor {
+        corners: c.corners,
+        weights: weights(to, corners),
+        sliding: true,
+    };
+    (slid, kept * stiffness)
 }
 
 impl Default for ProxySettings {
