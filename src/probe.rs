@@ -181,8 +181,11 @@ pub struct Probe<const G: usize> {
     /// The surface contact of the last [`surface_tick`](Probe::surface_tick); the coupled
     /// nodes are its reaction's patch.
     contact: Option<Contact>,
-    /// Where friction holds the proxy, while in contact with friction on.
-    anchor: Option<Anchor>,
+    /// Where friction holds the proxy, while `anchored` (in contact with friction on). Not an
+    /// `Option`: `Anchor`'s bool would make `None` non-zero bits, and a probe in a `static`
+    /// must start as zero bits (`.bss`).
+    anchor: Anchor,
+    anchored: bool,
     /// The device port: the passivity observer and controller ([`Probe::set_port`]).
     port: Port,
 }
@@ -216,7 +219,8 @@ impl<const G: usize> Probe<G> {
             carrying: false,
             proxy_settings: ProxySettings::DEFAULT,
             contact: None,
-            anchor: None,
+            anchor: Anchor::NONE,
+            anchored: false,
             port: Port::new(PortSettings::DEFAULT),
         }
     }
@@ -274,7 +278,7 @@ impl<const G: usize> Probe<G> {
     pub fn set_proxy(&mut self, settings: ProxySettings) -> Result<(), Error> {
         settings.check()?;
         self.proxy_settings = settings;
-        self.anchor = None;
+        self.anchored = false;
         Ok(())
     }
 
@@ -387,7 +391,7 @@ impl<const G: usize> Probe<G> {
     pub fn release(&mut self) {
         self.coupled.clear();
         self.contact = None;
-        self.anchor = None;
+        self.anchored = false;
         self.mode = Mode::Contact;
     }
 
@@ -457,7 +461,7 @@ impl<const G: usize> Probe<G> {
         };
         self.saturated = false;
         if self.contact.is_none() {
-            self.anchor = None;
+            self.anchored = false;
         }
         match self.contact {
             Some(c) => {
@@ -559,7 +563,7 @@ impl<const G: usize> Probe<G> {
         self.last = Vec3::ZERO;
         self.last_tool = None;
         self.contact = None;
-        self.anchor = None;
+        self.anchored = false;
         self.port.interrupt();
     }
 
@@ -709,9 +713,10 @@ impl<const G: usize> Probe<G> {
             point,
             f,
             self.settings.stiffness,
-            self.anchor,
+            self.anchored.then_some(self.anchor),
         );
-        self.anchor = Some(anchor);
+        self.anchor = anchor;
+        self.anchored = true;
         Some(-n * f + drag)
     }
 }

@@ -151,9 +151,10 @@ fn proxy_slow_presses_feel_the_surface_everywhere_on_the_top() {
     }
     let highest = results.iter().map(|r| r.3.at4).fold(0.0, f64::max);
     println!(
-        "proxy memory: Probe<16> {} B, of which its contact {} B, its settings {} B and its device port {} B; the boundary 12 B a triangle ({} for the coarse lobe)",
+        "proxy memory: Probe<16> {} B, of which its contact {} B, its friction anchor {} B, its settings {} B and its device port {} B; the boundary 12 B a triangle ({} for the coarse lobe)",
         std::mem::size_of::<springmesh::Probe<16>>(),
         std::mem::size_of::<Option<springmesh::contact::Contact>>(),
+        std::mem::size_of::<springmesh::contact::Anchor>() + 1,
         std::mem::size_of::<springmesh::contact::ProxySettings>(),
         std::mem::size_of::<springmesh::port::Port>(),
         lobe.boundary().len(),

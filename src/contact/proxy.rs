@@ -12,9 +12,9 @@
 //!
 //! The worst case a tick, out of contact: `B` distances, then a walk (`MAX_WALK x
 //! MAX_VALENCE` closest points), the shading (`3 MAX_VALENCE` face normals) and the reaction's
-//! patch (`3 MAX_VALENCE` triangles); in contact, the same less the `B` distances. On the
-//! Cortex-M4F the coarse lobe's worst tick (196 triangles) is 17,820 instructions, on the tick
-//! of first contact (`examples/stm32f405/report.sh`).
+//! patch (`3 MAX_VALENCE` triangles); in contact, the same less the `B` distances. The
+//! Cortex-M4F's count of the coarse lobe's worst tick (196 triangles), on the tick of first
+//! contact, is in docs/firmware.md (`examples/stm32f405/report.sh` writes it).
 //!
 //! Force shading (Morgenbesser & Srinivasan 1996): the force's direction is the normal
 //! interpolated from the contact triangle's vertex normals (each the area-weighted sum of the
@@ -118,6 +118,13 @@ pub struct Anchor {
 }
 
 impl Anchor {
+    /// No anchor: zero bits, so that a probe in a `static` stays in `.bss`.
+    pub const NONE: Anchor = Anchor {
+        corners: [0; 3],
+        weights: [0.0; 3],
+        sliding: false,
+    };
+
     /// Its position (m) on the deformed surface; `None` for a corner outside `x`.
     pub fn position(&self, x: &[Vec3]) -> Option<Vec3> {
         let mut p = Vec3::ZERO;
@@ -182,7 +189,9 @@ pub(crate) fn friction(
     let reach = settings.dynamic_friction * normal_force / stiffness;
     let kept = offset * (reach / length);
     let to = point - kept;
-    let corners = [0, 1, 2].map(|k| x.get(c.corners[k] as usize).copied().unwrap_or(point));
+    let corners = c
+        .corners
+        .map(|i| x.get(i as usize).copied().unwrap_or(point));
     let slid = Anchor {
         corners: c.corners,
         weights: weights(to, corners),
