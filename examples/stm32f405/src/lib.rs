@@ -5,6 +5,7 @@
 
 pub mod clock;
 pub mod cycles;
+pub mod handoff;
 pub mod report;
 pub mod tick;
 pub mod timebase;

@@ -22,6 +22,7 @@ use springmesh::mesh::Mesh;
 use springmesh::Error;
 use springmesh_scenarios::golden;
 use springmesh_scenarios::haptic::{self, Haptic, Touch};
+use springmesh_stm32f405::handoff::Handoff;
 use springmesh_stm32f405::tick::{self, Run};
 
 /// The loop's storage: the haptic scenario and the mesh it steps.
@@ -33,13 +34,13 @@ struct Ticker {
     period: u32,
 }
 
-/// Owned by PendSV while the loop runs, by [`run`] otherwise.
-static mut TICKER: Ticker = Ticker {
+/// Taken by PendSV for a tick while the loop runs, by [`run`] otherwise.
+static TICKER: Handoff<Ticker> = Handoff::new(Ticker {
     haptic: Haptic::new(),
     mesh: None,
     run: Run::NONE,
     period: 0,
-};
+});
 /// Ticks run so far: PendSV's count, which `run` waits on.
 static TICKS_RUN: AtomicU32 = AtomicU32::new(haptic::TICKS);
 /// Periods begun since SysTick started: SysTick's count.
@@ -61,11 +62,9 @@ pub fn run(
 ) -> Result<(Run, u64), Error> {
     let reload = sysclk / 1000 - 1;
     {
-        // SAFETY: SysTick is stopped (it is started below and stopped before `run`
-        // returns) and RUNNING is false, so PendSV is never pended: nothing else refers to
-        // TICKER.
-        #[allow(unsafe_code)]
-        let t = unsafe { &mut *core::ptr::addr_of_mut!(TICKER) };
+        // SysTick is stopped (it is started below and stopped before `run` returns), so
+        // PendSV does not hold it.
+        let mut t = TICKER.take().ok_or(Error::Unconfigured)?;
         t.haptic.set_up_touching(&mesh, method, touch)?;
         t.mesh = Some(mesh);
         t.run = Run::default();
@@ -94,19 +93,17 @@ pub fn run(
     syst.disable_counter();
     // A pend left by the last SysTick finds TICKS_RUN at TICKS and returns: wait it out.
     SCB::clear_pendsv();
-    // SAFETY: SysTick's interrupt is off and no PendSV is pending: PendSV no longer runs.
-    #[allow(unsafe_code)]
-    let t = unsafe { &*core::ptr::addr_of!(TICKER) };
+    // SysTick's interrupt is off and no PendSV is pending: PendSV no longer holds it.
+    let t = TICKER.take().ok_or(Error::Unconfigured)?;
     Ok((t.run, golden::hash(&t.haptic.state)))
 }
 
 /// The haptic scenario's hash under `method` and `touch`, run in the loop's storage with no
 /// timer: for a loop whose ticks do not fit QEMU's instruction budget (see `main`).
 pub fn untimed(method: usize, touch: Touch) -> Result<u64, Error> {
-    // SAFETY: SysTick is stopped and RUNNING is false (only `run` starts them, and it stops
-    // them before it returns): PendSV does not run, nothing else refers to TICKER.
-    #[allow(unsafe_code)]
-    let t = unsafe { &mut *core::ptr::addr_of_mut!(TICKER) };
+    // SysTick is stopped (only `run` starts it, and it stops it before it returns): PendSV
+    // does not hold it.
+    let mut t = TICKER.take().ok_or(Error::Unconfigured)?;
     haptic::run_touching(&mut t.haptic, method, touch)
 }
 
@@ -126,11 +123,12 @@ fn PendSV() {
     if k >= haptic::TICKS {
         return;
     }
-    // SAFETY: `run` lets SysTick pend PendSV only after it is done with TICKER and touches
-    // it again only after stopping it, and PendSV does not preempt itself: the only
-    // reference.
-    #[allow(unsafe_code)]
-    let t = unsafe { &mut *core::ptr::addr_of_mut!(TICKER) };
+    // `run` lets SysTick pend PendSV only after it gave the loop back: held here, a tick is
+    // skipped (and counted short).
+    let Some(mut t) = TICKER.take() else {
+        return;
+    };
+    let t = &mut *t;
     let Some(mesh) = t.mesh else {
         return;
     };
