@@ -6,7 +6,7 @@
 //! peak stack of a step (painted), and a haptic run: the f32 probe pressing the liver box, its
 //! forces handed to the fixed-point step (`haptic.rs`), one of its ticks counted.
 //!
-//! `cargo run --release` in this folder (needs qemu-system-arm).
+//! `cargo qemu` in this folder (needs qemu-system-arm); `cargo run --release` on the board.
 #![no_std]
 #![no_main]
 

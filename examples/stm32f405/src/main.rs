@@ -14,8 +14,8 @@
 //! SysTick, not TIM2: QEMU 7.2's TIM2 model arms each update about the elapsed time late, so
 //! it cannot keep 1 kHz (see docs/firmware.md).
 //!
-//! `cargo run --release` in this folder runs it under QEMU's netduinoplus2; `cargo hw` flashes
-//! a board through a debug probe (see `.cargo/config.toml`).
+//! `cargo qemu` in this folder runs it under QEMU's netduinoplus2; `cargo hw` flashes a board
+//! through a debug probe and prints by defmt (`.cargo/config.toml`: probe-rs, flip-link).
 #![no_std]
 #![no_main]
 
