@@ -1,6 +1,6 @@
 //! A value that thread mode and an interrupt hand to each other, in place of a `static mut`:
 //! whoever takes it holds it alone until the guard drops, and a taker that finds it held gets
-//! nothing (never a second `&mut`). Two instructions of LDREX/STREX a take on ARMv7-M.
+//! nothing (never a second `&mut`). A take is one atomic swap.
 
 use core::cell::UnsafeCell;
 use core::ops::{Deref, DerefMut};

@@ -32,7 +32,7 @@ use cortex_m_rt::entry;
 use springmesh_scenarios::golden::{self, ContactScenario, SquareScenario, TetScenario};
 use springmesh_scenarios::{haptic, stack};
 use springmesh_stm32f405::report::Out;
-use springmesh_stm32f405::{clock, cycles, say};
+use springmesh_stm32f405::{clock, cycles, say, tick};
 
 /// The golden scenarios' storage, one static.
 struct Goldens {
@@ -96,7 +96,7 @@ fn main() -> ! {
         Ok(mesh) => {
             for (scenario, touch) in haptic::TOUCHES {
                 for (k, method) in haptic::METHODS.iter().enumerate() {
-                    if !timed(touch, k) {
+                    if !tick::timed(touch, k) {
                         match ticker::untimed(k, touch) {
                             Ok(h) => say!(out, "hash {} {} {:016x}", scenario, method, h),
                             Err(_) => failures += 1,
@@ -136,13 +136,4 @@ fn main() -> ! {
     }
     say!(out, "done, {} failures", failures);
     springmesh_stm32f405::finish(&clock, failures)
-}
-
-/// Whether the loop of `touch` and integrator `method` runs at 1 kHz here. All but one: the
-/// refined step alone takes 54,704 instructions of the 62,500 a millisecond holds under QEMU
-/// at 16 ns an instruction, and the proxy's touch (up to about 18,000) would pass them, so
-/// that loop's hash is computed untimed (QEMU counts instructions, not the chip's cycles:
-/// the report in docs/firmware.md).
-fn timed(touch: haptic::Touch, method: usize) -> bool {
-    !(touch == haptic::Touch::Surface && method == 1)
 }

@@ -67,7 +67,7 @@ pub fn run(
         let mut t = TICKER.take().ok_or(Error::Unconfigured)?;
         t.haptic.set_up_touching(&mesh, method, touch)?;
         t.mesh = Some(mesh);
-        t.run = Run::default();
+        t.run = Run::NONE;
         t.period = reload + 1;
     }
     // SAFETY: priorities are set while neither exception can run; 0xff is the lowest, so

@@ -22,7 +22,7 @@ use panic_probe as _;
 mod app {
     use springmesh::mesh::Mesh;
     use springmesh_scenarios::golden;
-    use springmesh_scenarios::haptic::{self, Haptic, Touch};
+    use springmesh_scenarios::haptic::{self, Haptic};
     use springmesh_stm32f405::clock::{self, Clock};
     use springmesh_stm32f405::report::Out;
     use springmesh_stm32f405::tick::{self, Run};
@@ -33,9 +33,9 @@ mod app {
     pub struct Loop {
         haptic: &'static mut Haptic,
         mesh: Option<Mesh<'static>>,
+        /// What the ticks did; its `missed` counts the late ones (a tick is late when its
+        /// next period begins before it ends).
         run: Run,
-        /// Ticks whose next period began before they ended.
-        late: u32,
         /// Set up and waiting for its first period: the tick that sees it may have been held
         /// back by the set-up, so the run starts at the next.
         armed: bool,
@@ -69,7 +69,6 @@ mod app {
             haptic: cx.local.haptic,
             mesh: None,
             run: Run::NONE,
-            late: 0,
             armed: false,
             active: false,
         };
@@ -97,7 +96,7 @@ mod app {
         };
         for (scenario, touch) in haptic::TOUCHES {
             for (k, method) in haptic::METHODS.iter().enumerate() {
-                if !timed(touch, k) {
+                if !tick::timed(touch, k) {
                     match cx
                         .shared
                         .lp
@@ -112,7 +111,6 @@ mod app {
                     let ready = lp.haptic.set_up_touching(&mesh, k, touch);
                     lp.mesh = Some(mesh);
                     lp.run = Run::NONE;
-                    lp.late = 0;
                     lp.armed = ready.is_ok();
                     ready
                 });
@@ -123,10 +121,10 @@ mod app {
                 while cx.shared.lp.lock(|lp| lp.armed || lp.active) {
                     cortex_m::asm::wfi();
                 }
-                let (r, late, h) = cx
+                let (r, h) = cx
                     .shared
                     .lp
-                    .lock(|lp| (lp.run, lp.late, golden::hash(&lp.haptic.state)));
+                    .lock(|lp| (lp.run, golden::hash(&lp.haptic.state)));
                 say!(out, "hash {} {} {:016x}", scenario, method, h);
                 say!(
                     out,
@@ -134,13 +132,13 @@ mod app {
                     scenario,
                     method,
                     r.ticks,
-                    late,
+                    r.missed,
                     r.worst_permille / 1000,
                     r.worst_permille % 1000,
                     r.errors,
                     r.worst_tick
                 );
-                failures += late + r.errors + (r.ticks != haptic::TICKS) as u32;
+                failures += r.missed + r.errors + (r.ticks != haptic::TICKS) as u32;
             }
         }
         say!(out, "done, {} failures", failures);
@@ -187,15 +185,8 @@ mod app {
             let k = lp.run.ticks;
             tick::one(lp.haptic, &mesh, k, &mut lp.run);
             let end = end();
-            lp.late += end.late as u32;
             lp.run.timed(end.late as u32, end.length, period);
             lp.active = lp.run.ticks < haptic::TICKS;
         });
-    }
-
-    /// As `src/main.rs`: all but the proxy with refined lengths, which does not fit QEMU's
-    /// instruction budget of a millisecond.
-    fn timed(touch: Touch, method: usize) -> bool {
-        !(touch == Touch::Surface && method == 1)
     }
 }
