@@ -398,7 +398,9 @@ impl<const G: usize> Probe<G> {
     /// One haptic tick against the surface (proxy contact, [`contact`](crate::contact)), before
     /// a mesh step: the device gets the coupling `k d + c v` along the surface normal, for a
     /// depth `d` (m) by which the tool's sphere reaches past the deformed surface and the
-    /// speed `v` (m/s) at which it closes on it, limited as [`tick`](Self::tick)'s is; the
+    /// speed `v` (m/s) at which it closes on it, and with friction
+    /// ([`ProxySettings::static_friction`]) a pull back along the surface; limited as
+    /// [`tick`](Self::tick)'s is; the
     /// mesh gets its opposite, shared by the nodes around the contact point
     /// ([`PATCH`](crate::contact::proxy::PATCH)), so the two sum to zero. The contact point stays on the surface while the tool is inside,
     /// wherever the nodes are. Out of contact the boundary is scanned (`O(B)`); in contact a
@@ -684,7 +686,8 @@ pub(crate) fn l1(v: Vec3) -> f32 {
 impl<const G: usize> Probe<G> {
     /// The surface contact's force on the mesh (N), to share by the coupled nodes' shares:
     /// against the contact point as the corners now lie (a fast tick's tool moves, its nodes
-    /// do not), along the contact's normal, pushing only. `None` out of surface contact.
+    /// do not), along the contact's normal, pushing only, plus friction's drag along the
+    /// surface when the proxy has friction (moving its anchor). `None` out of surface contact.
     fn surface_force<const N: usize>(
         &mut self,
         state: &State<N>,

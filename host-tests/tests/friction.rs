@@ -26,6 +26,21 @@ fn draw(settings: ProxySettings, steps: usize) -> Vec<(f32, f32, f32)> {
 
 /// As [`draw`], the tool at these distances (m) from x = 12 mm, one a tick.
 fn draw_along(settings: ProxySettings, path: &[f32]) -> Vec<(f32, f32, f32)> {
+    draw_set_up(
+        |probe| {
+            probe
+                .set_proxy(ProxySettings {
+                    faceted: true,
+                    ..settings
+                })
+                .unwrap()
+        },
+        path,
+    )
+}
+
+/// As [`draw_along`], the proxy set up by `set_up` on the configured probe.
+fn draw_set_up(set_up: impl FnOnce(&mut Probe<16>), path: &[f32]) -> Vec<(f32, f32, f32)> {
     let mut b: Box<MeshBuffer<64, 400, 120>> = Box::default();
     CUBE.build(&Material::LIVER, &mut *b).unwrap();
     let mut surface: Box<BoundaryBuffer<120>> = Box::default();
@@ -42,12 +57,7 @@ fn draw_along(settings: ProxySettings, path: &[f32]) -> Vec<(f32, f32, f32)> {
             &mut state,
         )
         .unwrap();
-    probe
-        .set_proxy(ProxySettings {
-            faceted: true,
-            ..settings
-        })
-        .unwrap();
+    set_up(&mut probe);
     let mut out = Vec::new();
     for (k, &along) in path.iter().enumerate() {
         let x = 0.012 + along;
@@ -108,14 +118,23 @@ fn friction_off_by_default_gives_no_tangential_force() {
     }
 }
 
+/// Each bad pair is refused, and the probe keeps the good settings it had: drawn 1 mm, it
+/// slides at their dynamic share (1 mN at 5 mN pressed).
 #[test]
 fn friction_bad_coefficients_are_refused_and_change_nothing() {
-    let mut probe: Probe<4> = Probe::new();
     let good = ProxySettings {
+        faceted: true,
         static_friction: 0.4,
         dynamic_friction: 0.2,
-        ..ProxySettings::DEFAULT
     };
+    let path: Vec<f32> = (0..10).map(|k| k as f32 * 1.0e-4).collect();
+    let ticks = draw_set_up(|probe| refuse_bad_after(probe, good), &path);
+    let (_, fx, fz) = ticks[9];
+    assert!((fx + 0.2 * fz).abs() < 1e-6, "{fx} N at {fz} N pressed");
+}
+
+/// Sets `good`, then tries the bad pairs, each refused.
+fn refuse_bad_after(probe: &mut Probe<16>, good: ProxySettings) {
     probe.set_proxy(good).unwrap();
     for (s, d) in [
         (-0.1, 0.0),
@@ -135,8 +154,6 @@ fn friction_bad_coefficients_are_refused_and_change_nothing() {
             "{s} {d}"
         );
     }
-    // The probe kept the good settings: its next set-up of the same passes as before.
-    assert_eq!(probe.set_proxy(good), Ok(()));
 }
 
 /// After a slide the tool stops, then comes back 0.1 mm: the anchor sticks where the slide

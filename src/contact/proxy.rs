@@ -27,7 +27,8 @@
 //! normal force the anchor sticks, and past it the anchor slides after the contact point to
 //! where the force is `dynamic_friction` times the normal force, and keeps sliding at that
 //! force until the tool comes to rest within it. The mesh feels the opposite,
-//! dragged along. About thirty flops a tick, and two divisions more on a tick it slides.
+//! dragged along. About forty flops and a square root a tick; on a tick it slides, some sixty
+//! more and four divisions.
 
 use crate::contact::boundary::{Boundary, NO_NEIGHBOUR};
 use crate::math::Vec3;
