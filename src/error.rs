@@ -50,6 +50,8 @@ pub enum Param {
     Delay,
     /// A coefficient of friction (1).
     Friction,
+    /// The reach of a contact's reaction (m).
+    Reach,
 }
 
 /// Which fixed capacity a [`Error::CapacityExceeded`] is about. More may come.

@@ -114,11 +114,12 @@ impl Default for ProbeSettings {
 }
 
 impl ProbeSettings {
-    /// A gentle start for a 1 kHz loop: 10 N/m and 0.001 N s/m a coupled node (a 5 mm liver
-    /// lattice's stiffest stable coupling at 1 ms is 18 N/m), at most 1 N and 0.01 N of change
-    /// a tick to the device. [`Probe::configure`] still checks the coupling against the mesh.
+    /// A gentle start for a 1 kHz loop: 8 N/m and 0.001 N s/m a coupled node (a 5 mm liver
+    /// lattice's stiffest stable coupling at 1 ms is 18 N/m, of which `configure` accepts
+    /// half), at most 1 N and 0.01 N of change a tick to the device. [`Probe::configure`]
+    /// still checks the coupling against the mesh.
     pub const DEFAULT: ProbeSettings = ProbeSettings {
-        stiffness: 10.0,
+        stiffness: 8.0,
         damping: 0.001,
         max_force: 1.0,
         max_slew: 0.01,
@@ -238,9 +239,10 @@ impl<const G: usize> Probe<G> {
 
     /// Checks `settings` for `mesh` and, if they pass, takes them and lets go of any nodes
     /// coupled (the proxy and port settings are kept, the port's energy starts from zero).
-    /// Refused, with the probe unchanged: a limit or the stiffness <= 0 or non-finite, a limit outside [`LIMIT_RANGE`], damping < 0, a step
-    /// out of range, or a coupling too stiff for `dt` on this mesh
-    /// (`Error::OutOfRange(Param::Stiffness)`, see
+    /// Refused, with the probe unchanged: a limit or the stiffness <= 0 or non-finite, a
+    /// limit outside [`LIMIT_RANGE`], damping < 0, a step out of range, or a coupling stiffer
+    /// than [`COUPLING_SHARE`](crate::stability::COUPLING_SHARE) of the stiffest stable for
+    /// `dt` on this mesh (`Error::OutOfRange(Param::Stiffness)`, see
     /// [`max_coupling_stiffness`](crate::stability::max_coupling_stiffness), which uses the
     /// force buffer of `scratch`, a state of this mesh, and its spring directions).
     pub fn configure<const N: usize>(
@@ -261,7 +263,7 @@ impl<const G: usize> Probe<G> {
         crate::integrate::check_step(settings.device_dt)?;
         let k_max =
             crate::stability::max_coupling_stiffness(mesh, scratch, settings.dt, settings.damping);
-        if settings.stiffness > k_max {
+        if settings.stiffness > crate::stability::COUPLING_SHARE * k_max {
             return Err(Error::OutOfRange(Param::Stiffness));
         }
         let (proxy_settings, port_settings) = (self.proxy_settings, self.port.settings());
@@ -400,12 +402,13 @@ impl<const G: usize> Probe<G> {
     /// depth `d` (m) by which the tool's sphere reaches past the deformed surface and the
     /// speed `v` (m/s) at which it closes on it, and with friction
     /// ([`ProxySettings::static_friction`]) a pull back along the surface; limited as
-    /// [`tick`](Self::tick)'s is; the
-    /// mesh gets its opposite, shared by the nodes around the contact point
-    /// ([`PATCH`](crate::contact::proxy::PATCH)), so the two sum to zero. The contact point stays on the surface while the tool is inside,
-    /// wherever the nodes are. Out of contact the boundary is scanned (`O(B)`); in contact a
-    /// walk of at most [`MAX_WALK`](crate::contact::proxy::MAX_WALK) steps follows the tool.
-    /// A tool that starts inside the tissue does not touch it. In grasp mode, as `tick`.
+    /// [`tick`](Self::tick)'s is. The mesh gets its opposite, shared by the nodes around the
+    /// contact point ([`PATCH`](crate::contact::proxy::PATCH) of the mesh's elements, or
+    /// [`ProxySettings::reach`]), so the two sum to zero. The contact point stays on the
+    /// surface while the tool is inside, wherever the nodes are. Out of contact the boundary
+    /// is scanned (`O(B)`); in contact a walk of at most
+    /// [`MAX_WALK`](crate::contact::proxy::MAX_WALK) steps follows the tool. A tool that
+    /// starts inside the tissue does not touch it. In grasp mode, as `tick`.
     /// Errors as `tick`'s, and `CapacityExceeded(Loads)` for a probe of fewer than 3 slots.
     ///
     /// ```
@@ -468,7 +471,10 @@ impl<const G: usize> Probe<G> {
         match self.contact {
             Some(c) => {
                 self.carrying = false;
-                proxy::patch(boundary, x, &c, &mut self.coupled);
+                match self.proxy_settings.reach {
+                    0.0 => proxy::patch(boundary, x, &c, &mut self.coupled),
+                    reach => proxy::wide_patch(boundary, x, &c, reach, &mut self.coupled),
+                }
             }
             None if self.last != Vec3::ZERO => self.carrying = true,
             None => self.coupled.clear(),

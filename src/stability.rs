@@ -124,6 +124,17 @@ fn row_bound<const N: usize>(
         .fold(0.0, f32::max)
 }
 
+/// The share (1) of [`max_coupling_stiffness`] that [`Probe::configure`](crate::Probe::configure)
+/// accepts.
+///
+/// At the ceiling the mesh's stiffest mode under the tool is at the edge of the step's
+/// stability: it rings under a held proxy, and the discrete tissue gives back energy it was
+/// not given, which the port's observer cannot tell from the encoder's noise (observed
+/// down to -4.7e-5 J, and -5.4e-5 J on the device's true motion, on the coarse lobe at its
+/// 119.8 N/m, in a development run of the `passivity` tests). At half the ceiling or less,
+/// over every grip, delay and device the tests try, the port's energy stays above -1e-6 J.
+pub const COUPLING_SHARE: f32 = 0.5;
+
 /// The stiffest coupling spring (N/m), with damping `coupling_damping` (N s/m), that may tie
 /// any free node of `mesh` to a kinematic point (a haptic tool) with the symplectic and
 /// Verlet integrators still stable at step `dt` (s). Negative when the mesh alone is already

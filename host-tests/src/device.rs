@@ -224,7 +224,7 @@ impl Rig {
         let mut state = lobe.settled.clone();
         let boundary = lobe.boundary();
         let mut probe: Box<Probe<16>> = Box::default();
-        let mut scratch = lobe.settled.clone();
+        let mut scratch = lobe.at_rest();
         probe
             .configure(self.settings, &lobe.mesh, &mut scratch)
             .expect("settings");

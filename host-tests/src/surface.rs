@@ -3,7 +3,7 @@
 //! top and the linear f64 reference for that press.
 
 use crate::haptic::{lobe_coarse, DT};
-use springmesh::contact::{Boundary, BoundaryBuffer};
+use springmesh::contact::{Boundary, BoundaryBuffer, ProxySettings};
 use springmesh::mesh::{Mesh, TetMesh, TetSource};
 use springmesh::{
     stability, Integrator, Loads, PositionVerlet, Probe, ProbeSettings, State, Tool, Vec3,
@@ -34,8 +34,9 @@ pub fn boundary_of(mesh: &Mesh<'_>) -> Box<BoundaryBuffer<B>> {
     out
 }
 
-/// A lobe of `M` nodes, its boundary and the state settled under gravity.
-pub struct Lobe<const M: usize = N> {
+/// A lobe of `M` nodes, its boundary, the state settled under gravity, and room for `G`
+/// nodes in its probe's reaction (the haptic loop's 16 by default).
+pub struct Lobe<const M: usize = N, const G: usize = 16> {
     /// The baked mesh.
     pub mesh: Mesh<'static>,
     /// Its boundary triangles.
@@ -46,6 +47,8 @@ pub struct Lobe<const M: usize = N> {
     pub settled: Box<State<M>>,
     /// The haptic loop's probe settings: half the stiffest stable coupling at `dt`.
     pub settings: ProbeSettings,
+    /// How its probe renders the surface: the default, the mesh's own reach.
+    pub proxy: ProxySettings,
     /// The step (s).
     pub dt: f32,
 }
@@ -57,11 +60,11 @@ impl Lobe {
     }
 }
 
-impl<const M: usize> Lobe<M> {
+impl<const M: usize, const G: usize> Lobe<M, G> {
     /// `mesh` at step `dt` (s): 3 s of position Verlet under gravity from rest, and the probe
     /// coupled at half the stiffest coupling stable at `dt`, as the haptic loop's (its
     /// damper and slew scaled by `dt / 1 ms`).
-    pub fn of(mesh: Mesh<'static>, dt: f32) -> Lobe<M> {
+    pub fn of(mesh: Mesh<'static>, dt: f32) -> Lobe<M, G> {
         let surface = boundary_of(&mesh);
         let mut loads: Loads<0> = Loads::new();
         loads.set_gravity(Vec3::new(0.0, 0.0, -9.81)).unwrap();
@@ -90,8 +93,17 @@ impl<const M: usize> Lobe<M> {
             loads,
             settled,
             settings,
+            proxy: ProxySettings::DEFAULT,
             dt,
         }
+    }
+
+    /// A state of the mesh at rest, where its probe's coupling was chosen: the scratch that
+    /// `Probe::configure` checks the coupling against.
+    pub fn at_rest(&self) -> Box<State<M>> {
+        let mut s: Box<State<M>> = Box::default();
+        s.reset(&self.mesh).expect("the lobe's mesh");
+        s
     }
 
     /// The boundary, lent.
@@ -100,11 +112,12 @@ impl<const M: usize> Lobe<M> {
     }
 
     /// A probe configured with the haptic settings.
-    pub fn probe(&self) -> Box<Probe<16>> {
-        let mut p: Box<Probe<16>> = Box::default();
-        let mut scratch = self.settled.clone();
+    pub fn probe(&self) -> Box<Probe<G>> {
+        let mut p: Box<Probe<G>> = Box::default();
+        let mut scratch = self.at_rest();
         p.configure(self.settings, &self.mesh, &mut scratch)
             .unwrap();
+        p.set_proxy(self.proxy).unwrap();
         p
     }
 
@@ -156,8 +169,8 @@ pub struct Sample {
 
 /// A straight-down press at `(x, y)` from `start` (m, the tool's bottom) to `end` at `speed`
 /// (m/s), surface contact, from the settled lobe; one sample a tick.
-pub fn press<const M: usize>(
-    lobe: &Lobe<M>,
+pub fn press<const M: usize, const G: usize>(
+    lobe: &Lobe<M, G>,
     at: (f64, f64),
     start: f64,
     end: f64,
@@ -188,7 +201,11 @@ pub fn press<const M: usize>(
 
 /// The distance (m) from `p` to the nearest point of the surface with the nodes at
 /// `positions`, over every boundary triangle, in f64.
-pub fn distance<const M: usize>(lobe: &Lobe<M>, positions: &[Vec3], p: [f64; 3]) -> f64 {
+pub fn distance<const M: usize, const G: usize>(
+    lobe: &Lobe<M, G>,
+    positions: &[Vec3],
+    p: [f64; 3],
+) -> f64 {
     lobe.boundary()
         .triangles()
         .iter()
@@ -251,17 +268,22 @@ fn closest64(p: [f64; 3], [a, b, c]: [[f64; 3]; 3]) -> [f64; 3] {
 /// `F = k d0 / (1 + k c)` of the coupling `k` in series with the mesh's compliance at the
 /// contact, `c = n . (sum_k w_k g_k)`, `g = K^-1 (p n)` solved in f64 at rest (pinned nodes
 /// held). `None` where the tool does not touch.
-pub fn static_press<const M: usize>(lobe: &Lobe<M>, at: (f64, f64), bottom: f64) -> Option<f64> {
+pub fn static_press<const M: usize, const G: usize>(
+    lobe: &Lobe<M, G>,
+    at: (f64, f64),
+    bottom: f64,
+) -> Option<f64> {
     // Unlimited, so that the mesh forces are the patch's shares; the contact found at the
     // surface (a tool that starts inside touches nothing), then followed to the depth.
-    let mut probe: Box<Probe<16>> = Box::default();
+    let mut probe: Box<Probe<G>> = Box::default();
     let settings = ProbeSettings {
         max_force: 1e6,
         max_slew: 1e6,
         ..lobe.settings
     };
-    let mut scratch = lobe.settled.clone();
+    let mut scratch = lobe.at_rest();
     probe.configure(settings, &lobe.mesh, &mut scratch).ok()?;
+    probe.set_proxy(lobe.proxy).ok()?;
     let settled = &*lobe.settled;
     let (surface, _) = lobe.height(settled.positions(), at)?;
     for b in [surface - 1e-6, bottom] {

@@ -126,6 +126,7 @@ fn friction_bad_coefficients_are_refused_and_change_nothing() {
         faceted: true,
         static_friction: 0.4,
         dynamic_friction: 0.2,
+        reach: 0.0,
     };
     let path: Vec<f32> = (0..10).map(|k| k as f32 * 1.0e-4).collect();
     let ticks = draw_set_up(|probe| refuse_bad_after(probe, good), &path);
@@ -133,7 +134,8 @@ fn friction_bad_coefficients_are_refused_and_change_nothing() {
     assert!((fx + 0.2 * fz).abs() < 1e-6, "{fx} N at {fz} N pressed");
 }
 
-/// Sets `good`, then tries the bad pairs, each refused.
+/// Sets `good`, then tries the bad pairs, each refused, and bad reaches (negative, not
+/// finite), each refused as a reach.
 fn refuse_bad_after(probe: &mut Probe<16>, good: ProxySettings) {
     probe.set_proxy(good).unwrap();
     for (s, d) in [
@@ -152,6 +154,14 @@ fn refuse_bad_after(probe: &mut Probe<16>, good: ProxySettings) {
             probe.set_proxy(bad),
             Err(Error::OutOfRange(Param::Friction)),
             "{s} {d}"
+        );
+    }
+    for reach in [-1e-3, f32::NAN, f32::INFINITY] {
+        let bad = ProxySettings { reach, ..good };
+        assert_eq!(
+            probe.set_proxy(bad),
+            Err(Error::OutOfRange(Param::Reach)),
+            "{reach}"
         );
     }
 }

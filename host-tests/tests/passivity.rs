@@ -94,17 +94,25 @@ fn passivity_with_the_controller_the_same_device_stays_passive() {
 /// settings accept), grip (loose, firm, tight) and delay (0 to 2 ticks), on a light 1-DOF and
 /// a heavy 3-DOF device, each run a random wander of the hand and then a hold.
 ///
-/// Up to half the largest coupling the observed energy never falls below -1e-6 J. At the
-/// largest it does, by up to about 5e-5 J: the mesh at its stability limit rings under the
-/// held proxy by a count or two of the encoder, the tissue gives out energy at that
-/// amplitude, and the controller cannot tell it from the encoder's noise. That is asserted
-/// as it stands, so that it cannot grow unseen.
+/// The largest coupling the settings accept is `COUPLING_SHARE` of the mesh's stability
+/// ceiling: at every coupling up to it the observed energy never falls below -1e-6 J.
+///
+/// A hold's kinetic energy falls below 1% of its first 10% in its last 10%, or, where the
+/// hold started nearly still, below the encoder's floor: the energy of the device moving
+/// one count a tick, the slowest motion the port can see. What is left under that floor is
+/// there as much with the controller off (the tissue's own ringing and the encoder's
+/// quantization), not the port's doing.
 #[test]
 fn passivity_random_hand_motion_over_every_coupling_grip_and_delay() {
     let lobe = Lobe::new();
-    let mut scratch = lobe.settled.clone();
-    let largest =
-        stability::max_coupling_stiffness(&lobe.mesh, &mut scratch, lobe.dt, lobe.settings.damping);
+    let mut scratch = lobe.at_rest();
+    let largest = stability::COUPLING_SHARE
+        * stability::max_coupling_stiffness(
+            &lobe.mesh,
+            &mut scratch,
+            lobe.dt,
+            lobe.settings.damping,
+        );
     let devices = [
         Device::LIGHT,
         Device {
@@ -113,7 +121,7 @@ fn passivity_random_hand_motion_over_every_coupling_grip_and_delay() {
         },
     ];
     let (mut ticks, mut runs, mut seed) = (0usize, 0usize, 1u64);
-    let (mut ringing, mut below): (Vec<String>, Vec<String>) = (Vec::new(), Vec::new());
+    let mut ringing: Vec<String> = Vec::new();
     let (mut worst_observed, mut worst_measured, mut worst_ratio) =
         (f64::INFINITY, f64::INFINITY, 0.0f64);
     let per_run = 1_000_000 / 54 + 1;
@@ -137,18 +145,16 @@ fn passivity_random_hand_motion_over_every_coupling_grip_and_delay() {
                         "k {:.1} N/m, {hand:?}, delay {delay}, {:?}",
                         rig.settings.stiffness, device.axes
                     );
-                    if fraction <= 0.5 {
-                        assert!(observed >= -1e-6, "{what}: observed {observed:e} J");
-                    } else if observed < -1e-6 {
-                        assert!(observed >= -1e-4, "{what}: observed {observed:e} J");
-                        below.push(format!(
-                            "{what}: {observed:.2e} J observed, {measured:.2e} J measured"
-                        ));
-                    }
+                    assert!(observed >= -1e-6, "{what}: observed {observed:e} J");
                     assert!(fmax <= rig.settings.max_force, "{what}: |F| {fmax}");
+                    let floor = 0.5 * device.mass * (device.resolution / lobe.dt as f64).powi(2);
                     if last >= 0.01 * first {
-                        // The hold rings on: the same run without the controller must ring
-                        // as much, so that it is the tissue's ringing, not the port's.
+                        assert!(
+                            last < floor,
+                            "{what}: hold {first:e} -> {last:e} J, the encoder's floor {floor:e} J"
+                        );
+                        // The same run without the controller must ring as much, so that it
+                        // is the tissue's ringing and the encoder's, not the port's.
                         let mut off = rig;
                         off.port.controller = Controller::Off;
                         let t = off.run(&lobe, Script::Random { seed, hold }, per_run);
@@ -158,9 +164,10 @@ fn passivity_random_hand_motion_over_every_coupling_grip_and_delay() {
                             "{what}: hold {first:e} -> {last:e} J, {alone:e} J without the controller"
                         );
                         ringing.push(format!(
-                            "{what}: {:.1}% ({:.1}% off)",
+                            "{what}: {:.1}% ({:.1}% off), {first:.2e} -> {last:.2e} J, {:.3} of the floor",
                             100.0 * last / first,
-                            100.0 * alone / first
+                            100.0 * alone / first,
+                            last / floor
                         ));
                     }
                     worst_observed = worst_observed.min(observed);
@@ -177,14 +184,7 @@ fn passivity_random_hand_motion_over_every_coupling_grip_and_delay() {
         worst_ratio
     );
     println!(
-        "at the largest coupling, runs whose observed energy fell below -1e-6 J: {} of 18",
-        below.len()
-    );
-    for b in &below {
-        println!("  {b}");
-    }
-    println!(
-        "holds still ringing after their last 10% (with and without the controller): {} of {runs}",
+        "holds above 1% of their first 10% in their last 10%, each below the encoder's floor (one count a tick), with and without the controller: {} of {runs}",
         ringing.len()
     );
     for r in &ringing {

@@ -299,16 +299,23 @@ fn probe_over_stiff_coupling_is_refused_and_the_bound_is_real() {
         max_slew: 1e3,
         stiffness: 1.1 * k_max,
     };
-    assert_eq!(
-        m.new_probe::<8>(s).err(),
-        Some(Error::OutOfRange(Param::Stiffness))
-    );
-    assert!(m
-        .new_probe::<8>(ProbeSettings {
-            stiffness: 0.9 * k_max,
+    // Accepted up to COUPLING_SHARE of the bound, refused past it.
+    let share = springmesh::stability::COUPLING_SHARE;
+    for (k, accepted) in [
+        (1.1, false),
+        (0.9, false),
+        (1.1 * share, false),
+        (0.9 * share, true),
+    ] {
+        let probe = m.new_probe::<8>(ProbeSettings {
+            stiffness: k * k_max,
             ..s
-        })
-        .is_ok());
+        });
+        assert_eq!(probe.is_ok(), accepted, "{k} of the bound");
+        if !accepted {
+            assert_eq!(probe.err(), Some(Error::OutOfRange(Param::Stiffness)));
+        }
+    }
     // The bound is real: the coupling is a spring from the node to a kinematic point, here a
     // pinned extra node. Just under the bound Verlet stays bounded; at 3 times it diverges.
     let run = |k: f32| {

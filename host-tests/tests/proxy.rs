@@ -57,8 +57,8 @@ struct Pressed {
     at4: f64,
 }
 
-fn pressed<const M: usize>(
-    lobe: &Lobe<M>,
+fn pressed<const M: usize, const G: usize>(
+    lobe: &Lobe<M, G>,
     at: (f64, f64),
     samples: &[Sample],
     surface: f64,
@@ -324,16 +324,38 @@ fn proxy_slide_turns_smoothly_across_edges() {
     assert!(crossings >= 2, "the slide crossed {crossings} edges");
 }
 
+/// The widest reaction patch the coarse lobe gives on its own over the top (m): `PATCH`
+/// longest edges of its widest top triangle.
+fn widest_own_patch(lobe: &Lobe<{ springmesh_host_tests::surface::N }, 1024>) -> f32 {
+    let x = lobe.mesh.rest_positions();
+    lobe.boundary()
+        .triangles()
+        .iter()
+        .map(|t| t.map(|i| x[i as usize]))
+        .filter(|c| c.iter().all(|p| p.z >= 0.012))
+        .map(|c| {
+            let longest = (0..3).map(|e| (c[e] - c[(e + 1) % 3]).length());
+            springmesh::contact::proxy::PATCH * longest.fold(0.0, f32::max)
+        })
+        .fold(0.0, f32::max)
+}
+
 /// The same presses on the 840-node sample lobe (its tables, pinned as the coarse lobe is,
-/// below z = -8 mm), at half its safe step, with the probe at half its stiffest coupling
-/// there: it too feels its surface at every grid point (the first force within 0.1 mm of it,
-/// a force 4 mm in). Its forces are printed beside the coarse lobe's, not bound to them: the
-/// reaction patch scales with the elements (`contact::proxy::PATCH`), so the coarse lobe
-/// feels stiffer, and the 20% does not hold (see docs/haptics.md).
+/// below z = -8 mm), at a step it accepts the coarse lobe's coupling at (half its safe step
+/// or less), both lobes' reactions spread over the same reach: the coarse lobe's widest own
+/// patch over the top. The fine lobe feels its surface at every grid point (the first force
+/// within 0.1 mm of it), and feels as the coarse lobe does: its force 4 mm in is within 20%
+/// of the coarse lobe's mean and of the coarse lobe's force at the same point, at every
+/// point, and its mean is within 20% of the coarse lobe's.
+///
+/// Each lobe at its own reach (the default) does not agree: the patch is then a ring of
+/// elements, and a finer mesh is softer under it (printed below).
 #[test]
 fn proxy_the_fine_lobe_feels_its_surface_too() {
+    use springmesh::contact::ProxySettings;
     use springmesh_host_tests::golden::lobe;
-    let coarse = Lobe::new();
+    let mut coarse: Lobe<{ springmesh_host_tests::surface::N }, 1024> =
+        Lobe::of(Lobe::new().mesh, springmesh_host_tests::haptic::DT);
     let inverse: Vec<f32> = lobe::POSITIONS
         .iter()
         .zip(&lobe::MASSES)
@@ -348,25 +370,39 @@ fn proxy_the_fine_lobe_feels_its_surface_too() {
     scratch.reset(&mesh).unwrap();
     let safe = springmesh::Integrator::safe_step(&springmesh::PositionVerlet, &mesh, &mut scratch)
         .unwrap();
-    // Half the safe step, as a whole number of microseconds.
-    let dt = (0.5 * safe * 1e6).floor() * 1e-6;
-    let fine: Lobe<{ lobe::NODES }> = Lobe::of(mesh, dt);
+    // The longest step of whole microseconds, at most half the safe step, at which the fine
+    // lobe accepts the coarse lobe's coupling (with the damper scaled to the step, as
+    // `Lobe::of` scales it).
+    let mut accepts = |us: f32| {
+        let dt = us * 1e-6;
+        let damping = 0.01 * dt / springmesh_host_tests::haptic::DT;
+        let ceiling =
+            springmesh::stability::max_coupling_stiffness(&mesh, &mut scratch, dt, damping);
+        springmesh::stability::COUPLING_SHARE * ceiling >= coarse.settings.stiffness
+    };
+    let mut us = (0.5 * safe * 1e6).floor();
+    while !accepts(us) {
+        us -= 1.0;
+    }
+    let dt = us * 1e-6;
+    let mut fine: Lobe<{ lobe::NODES }, 1024> = Lobe::of(mesh, dt);
+    fine.settings.stiffness = coarse.settings.stiffness;
+    let own: Vec<(f64, f64)> = grid()
+        .into_iter()
+        .map(|at| (at4(&coarse, at).at4, at4(&fine, at).at4))
+        .collect();
+    let reach = widest_own_patch(&coarse);
+    coarse.proxy = ProxySettings {
+        reach,
+        ..ProxySettings::DEFAULT
+    };
+    fine.proxy = coarse.proxy;
+    let (patch_c, patch_f) = (patch_at_top(&coarse), patch_at_top(&fine));
+    assert!(patch_c < 1024 && patch_f < 1024, "a patch filled the probe");
     let (mut sum_c, mut sum_f, mut lo, mut hi) = (0.0, 0.0, f64::MAX, 0.0f64);
+    let mut fines = Vec::new();
     for at in grid() {
-        let (sc, _) = coarse.height(coarse.settled.positions(), at).unwrap();
-        let (sf, _) = fine.height(fine.settled.positions(), at).unwrap();
-        let c = pressed(
-            &coarse,
-            at,
-            &press(&coarse, at, sc + 5e-4, sc - 4.5e-3, 5e-3),
-            sc,
-        );
-        let f = pressed(
-            &fine,
-            at,
-            &press(&fine, at, sf + 5e-4, sf - 4.5e-3, 5e-3),
-            sf,
-        );
+        let (c, f) = (at4(&coarse, at), at4(&fine, at));
         assert!(
             f.first.abs() <= 1e-4 && f.at4 > 0.0,
             "at ({:.1}, {:.1}) mm: first force {:.3} mm off, {:.4} N at 4 mm",
@@ -379,15 +415,64 @@ fn proxy_the_fine_lobe_feels_its_surface_too() {
         sum_f += f.at4;
         lo = lo.min(f.at4 / c.at4);
         hi = hi.max(f.at4 / c.at4);
+        fines.push((at, f.at4));
     }
     let n = grid().len() as f64;
+    let mean = sum_c / n;
+    assert!(
+        (sum_f / n / mean - 1.0).abs() <= 0.2,
+        "the fine lobe's mean {:.4} N against the coarse lobe's {mean:.4} N",
+        sum_f / n
+    );
+    let (mut below, mut above) = (f64::MAX, 0.0f64);
+    for (at, f) in fines {
+        below = below.min(f / mean);
+        above = above.max(f / mean);
+        assert!(
+            (f / mean - 1.0).abs() <= 0.2,
+            "at ({:.1}, {:.1}) mm: {f:.4} N 4 mm in, the coarse lobe's mean {mean:.4} N",
+            at.0 * 1e3,
+            at.1 * 1e3
+        );
+    }
+    assert!(
+        lo >= 0.8 && hi <= 1.2,
+        "the fine lobe's force is {lo:.2} to {hi:.2} of the coarse lobe's at the same point"
+    );
+    let own_c = own.iter().map(|o| o.0).sum::<f64>() / n;
+    let own_f = own.iter().map(|o| o.1).sum::<f64>() / n;
     println!(
-        "proxy on the 840-node lobe at {:.0} us (safe step {:.1} us): at 4 mm {:.4} N mean against the coarse lobe's {:.4} N, {lo:.2} to {hi:.2} of it at a grid point",
+        "proxy on the 840-node lobe at {:.0} us (safe step {:.1} us), the coarse lobe's coupling {:.1} N/m: each at its own reach, at 4 mm {own_f:.4} N mean against the coarse lobe's {own_c:.4} N; both at a reach of {:.1} mm ({patch_c} and {patch_f} nodes 4 mm in at the top), {:.4} N against {mean:.4} N, {below:.2} to {above:.2} of the coarse lobe's mean at a grid point ({lo:.2} to {hi:.2} of its force at the same point)",
         dt * 1e6,
         safe * 1e6,
+        coarse.settings.stiffness,
+        reach * 1e3,
         sum_f / n,
-        sum_c / n
     );
+}
+
+/// How many nodes share the reaction 4 mm into the top of `lobe`.
+fn patch_at_top<const M: usize, const G: usize>(lobe: &Lobe<M, G>) -> usize {
+    let mut probe = lobe.probe();
+    let (s, _) = lobe.height(lobe.settled.positions(), (0.0, 0.0)).unwrap();
+    for bottom in [s - 1e-6, s - 4e-3] {
+        let centre = Vec3::new(0.0, 0.0, (bottom + RADIUS as f64) as f32);
+        probe
+            .surface_tick(
+                &lobe.mesh,
+                &lobe.boundary(),
+                &lobe.settled,
+                Tool::new(centre, RADIUS),
+            )
+            .unwrap();
+    }
+    probe.mesh_forces().count()
+}
+
+/// A press of `lobe` at `at` from 0.5 mm above its settled surface to 4.5 mm below it.
+fn at4<const M: usize, const G: usize>(lobe: &Lobe<M, G>, at: (f64, f64)) -> Pressed {
+    let (s, _) = lobe.height(lobe.settled.positions(), at).unwrap();
+    pressed(lobe, at, &press(lobe, at, s + 5e-4, s - 4.5e-3, 5e-3), s)
 }
 
 /// A slow 6 mm press (5 mm/s) at the top with the proxy: its force-depth curve is within 15%

@@ -649,6 +649,7 @@ fn touch_a_surface(g: &mut Gen, probe: &mut springmesh::Probe<4>) -> Result<(), 
         faceted: g.below(2) == 0,
         static_friction: mu,
         dynamic_friction: 0.5 * mu,
+        ..springmesh::contact::ProxySettings::DEFAULT
     })?;
     let corner = mesh.rest_positions()[g.below(12) as usize];
     for _ in 0..4 {

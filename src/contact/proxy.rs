@@ -12,7 +12,8 @@
 //!
 //! The worst case a tick, out of contact: `B` distances, then a walk (`MAX_WALK x
 //! MAX_VALENCE` closest points), the shading (`3 MAX_VALENCE` face normals) and the reaction's
-//! patch (`3 MAX_VALENCE` triangles); in contact, the same less the `B` distances. The
+//! patch (`3 MAX_VALENCE` triangles, or `G MAX_VALENCE` under a
+//! [`reach`](ProxySettings::reach)); in contact, the same less the `B` distances. The
 //! Cortex-M4F's count of the coarse lobe's worst tick (196 triangles), on the tick of first
 //! contact, is in docs/firmware.md (`examples/stm32f405/report.sh` writes it).
 //!
@@ -50,7 +51,8 @@ pub const MAX_VALENCE: usize = 16;
 /// edges, the load is a patch about two elements across, and the surface is as stiff at a
 /// node as between nodes (within 0.75 to 1.14 of the mean on the coarse lobe,
 /// `cargo test --release -p springmesh-host-tests --test proxy`). The price: the surface is
-/// felt at the mesh's resolution, so a coarse mesh feels stiffer than a fine one would.
+/// felt at the mesh's resolution, so a coarse mesh feels stiffer than a fine one would, unless
+/// [`ProxySettings::reach`] gives both the same patch in metres.
 pub const PATCH: f32 = 2.5;
 
 /// How the proxy renders the surface.
@@ -67,6 +69,13 @@ pub struct ProxySettings {
     /// Coefficient of dynamic friction (1), at most `static_friction`: the tangential force,
     /// as a share of the normal force, while the proxy slides. 0 by default.
     pub dynamic_friction: f32,
+    /// The reaction's reach (m). 0, the default, for the mesh's own patch: the contact
+    /// triangle's corners and their neighbours within [`PATCH`] longest edges of it. Above 0,
+    /// every surface node within the wider of `reach` and that radius, walked ring by ring,
+    /// up to the probe's `G` nodes: a reach in metres makes the feel the tissue's rather than
+    /// the mesh's, and the coarse and the 840-node lobe agree under the same one
+    /// (docs/haptics.md).
+    pub reach: f32,
 }
 
 impl ProxySettings {
@@ -75,10 +84,12 @@ impl ProxySettings {
         faceted: false,
         static_friction: 0.0,
         dynamic_friction: 0.0,
+        reach: 0.0,
     };
 
     /// Refuses a coefficient of friction that is negative or not finite, or a dynamic one
-    /// above the static one (`OutOfRange(Param::Friction)`).
+    /// above the static one (`OutOfRange(Param::Friction)`), and a reach that is negative or
+    /// not finite (`OutOfRange(Param::Reach)`).
     ///
     /// ```
     /// use springmesh::contact::ProxySettings;
@@ -87,13 +98,17 @@ impl ProxySettings {
     /// assert_eq!(rubbery.check(), Ok(()));
     /// let odd = ProxySettings { dynamic_friction: 0.8, ..rubbery };
     /// assert_eq!(odd.check(), Err(Error::OutOfRange(Param::Friction)));
+    /// let far = ProxySettings { reach: f32::INFINITY, ..ProxySettings::DEFAULT };
+    /// assert_eq!(far.check(), Err(Error::OutOfRange(Param::Reach)));
     /// ```
     pub fn check(&self) -> Result<(), crate::Error> {
         let (s, d) = (self.static_friction, self.dynamic_friction);
-        if s.is_finite() && d.is_finite() && s >= 0.0 && d >= 0.0 && d <= s {
-            Ok(())
-        } else {
+        if !(s.is_finite() && d.is_finite() && s >= 0.0 && d >= 0.0 && d <= s) {
             Err(crate::Error::OutOfRange(crate::Param::Friction))
+        } else if !(self.reach.is_finite() && self.reach >= 0.0) {
+            Err(crate::Error::OutOfRange(crate::Param::Reach))
+        } else {
+            Ok(())
         }
     }
 
@@ -516,7 +531,7 @@ fn walk(boundary: &Boundary<'_>, x: &[Vec3], from: u16, p: Vec3) -> Option<(u16,
 /// `(node, (share, 0, 0), 0)` (the probe's coupling slots): the contact triangle's corners
 /// and their neighbours on the surface, within [`PATCH`] of its longest edge from the contact
 /// point, weighted `(1 - d^2 / rho^2)^2` and normalised; up to `G` of them, the corners
-/// first. At most `3 MAX_VALENCE` triangles visited.
+/// first. At most `3 MAX_VALENCE` triangles visited. [`wide_patch`] under a reach.
 pub(crate) fn patch<const G: usize>(
     boundary: &Boundary<'_>,
     x: &[Vec3],
@@ -527,22 +542,13 @@ pub(crate) fn patch<const G: usize>(
     let Some(corners) = boundary.corners(c.triangle, x) else {
         return;
     };
-    let longest = (corners[1] - corners[0])
-        .length_squared()
-        .max((corners[2] - corners[1]).length_squared())
-        .max((corners[0] - corners[2]).length_squared());
-    let rho2 = PATCH * PATCH * longest;
+    let rho2 = own_reach2(corners);
     let mut add = |i: u16| {
         if out.iter().any(|o| o.0 == i) {
             return;
         }
-        let Some(p) = x.get(i as usize) else {
-            return;
-        };
-        let d2 = (*p - c.point).length_squared();
-        if d2 < rho2 {
-            let w = 1.0 - d2 / rho2;
-            let _ = out.push((i, Vec3::new(w * w, 0.0, 0.0), Vec3::ZERO));
+        if let Some(w) = x.get(i as usize).and_then(|p| share(*p, c.point, rho2)) {
+            let _ = out.push((i, Vec3::new(w, 0.0, 0.0), Vec3::ZERO));
         }
     };
     for &v in &c.corners {
@@ -560,6 +566,94 @@ pub(crate) fn patch<const G: usize>(
             }
         });
     }
+    normalise(out);
+}
+
+/// [`patch`] under a [`reach`](ProxySettings::reach) (m) > 0: every surface node within
+/// the wider of `reach` and the mesh's own radius of the contact point, walked from the
+/// corners ring by ring, each node's neighbours around it, up to `G` nodes and
+/// `G MAX_VALENCE` triangles. A neighbour of ring `r` is in ring `r - 1`, `r` or `r + 1`, so
+/// it is looked for among the entries from ring `r - 1` on. Out of line, so that the chip's
+/// loop, at the mesh's own radius, does not carry it.
+#[inline(never)]
+pub(crate) fn wide_patch<const G: usize>(
+    boundary: &Boundary<'_>,
+    x: &[Vec3],
+    c: &Contact,
+    reach: f32,
+    out: &mut heapless::Vec<(u16, Vec3, Vec3), G>,
+) {
+    out.clear();
+    let Some(corners) = boundary.corners(c.triangle, x) else {
+        return;
+    };
+    let rho2 = own_reach2(corners).max(reach * reach);
+    // Each node gathered, with a surface triangle it is a corner of, for the walk on.
+    let mut through: heapless::Vec<u16, G> = heapless::Vec::new();
+    let add = |i: u16,
+               t: u16,
+               from: usize,
+               out: &mut heapless::Vec<(u16, Vec3, Vec3), G>,
+               through: &mut heapless::Vec<u16, G>| {
+        if out.get(from..).is_some_and(|o| o.iter().any(|o| o.0 == i)) {
+            return;
+        }
+        if let Some(w) = x.get(i as usize).and_then(|p| share(*p, c.point, rho2)) {
+            if out.push((i, Vec3::new(w, 0.0, 0.0), Vec3::ZERO)).is_ok() {
+                let _ = through.push(t);
+            }
+        }
+    };
+    for &v in &c.corners {
+        add(v, c.triangle, 0, out, &mut through);
+    }
+    let tris = boundary.triangles();
+    let (mut from, mut ring, mut next) = (0, 0, out.len());
+    for k in 0..G {
+        if k == next {
+            (from, ring, next) = (ring, next, out.len());
+        }
+        let (Some(&(v, _, _)), Some(&t)) = (out.get(k), through.get(k)) else {
+            break;
+        };
+        around(boundary, t, v, |u| {
+            if let Some(tri) = tris.get(u as usize) {
+                if let Some(j) = corner(*tri, v) {
+                    add(tri[(j + 1) % 3], u, from, out, &mut through);
+                }
+            }
+        });
+    }
+    normalise(out);
+}
+
+/// The square (m^2) of the mesh's own reach at a contact triangle of corners `c`: [`PATCH`]
+/// longest edges.
+#[inline(always)]
+fn own_reach2(c: [Vec3; 3]) -> f32 {
+    let longest = (c[1] - c[0])
+        .length_squared()
+        .max((c[2] - c[1]).length_squared())
+        .max((c[0] - c[2]).length_squared());
+    PATCH * PATCH * longest
+}
+
+/// The unnormalised share `(1 - d^2 / rho^2)^2` of a node at `p` (m), `d` from the contact
+/// point `point`, inside the patch's radius (`rho2`, m^2); `None` outside it.
+#[inline(always)]
+fn share(p: Vec3, point: Vec3, rho2: f32) -> Option<f32> {
+    let d2 = (p - point).length_squared();
+    if d2 < rho2 {
+        let w = 1.0 - d2 / rho2;
+        Some(w * w)
+    } else {
+        None
+    }
+}
+
+/// The coupling slots' shares, scaled to sum to 1.
+#[inline(always)]
+fn normalise<const G: usize>(out: &mut heapless::Vec<(u16, Vec3, Vec3), G>) {
     let total: f32 = out.iter().map(|o| o.1.x).sum();
     if total > 0.0 {
         for o in out.iter_mut() {
