@@ -115,7 +115,7 @@ pub enum Script {
     },
     /// Pressed 3 mm deep, then wandering, each axis a sum of five sines of random frequency
     /// (0.2 to 5 Hz), phase and amplitude (up to 1.5 mm) from `seed`; in the second before
-    /// `hold` (s) the hand stops dead where it is fastest, and holds there
+    /// `hold` (s) the hand stops dead where it is fastest along the device's axes, and holds there
     /// ([`Trace::hold`]).
     Random {
         /// The wander's seed.
@@ -240,7 +240,7 @@ impl Rig {
             .height(lobe.settled.positions(), (0.0, 0.0))
             .expect("the lobe's top");
         let touch = [0.0, 0.0, top + RADIUS as f64];
-        let wander = Wander::new(script);
+        let wander = Wander::new(script, self.device.axes);
         let set = |t: f64| add(touch, wander.at(t));
         let mut x = set(0.0);
         let mut v = [0.0f64; 3];
@@ -332,7 +332,10 @@ struct Wander {
 }
 
 impl Wander {
-    fn new(script: Script) -> Wander {
+    /// The script for a device that moves along `axes`: a random hold stops where the wander
+    /// is fastest along them (a 1-DOF device stopped where only x and y move would start its
+    /// hold still, with nothing to die out).
+    fn new(script: Script, axes: Axes) -> Wander {
         let mut sines = Vec::new();
         if let Script::Random { seed, .. } = script {
             let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
@@ -358,10 +361,14 @@ impl Wander {
             stop: None,
         };
         if let Script::Random { hold, .. } = script {
-            // Where the wander is fastest in the second before `hold`, by the millisecond.
+            // Where the wander is fastest along the device's axes in the second before
+            // `hold`, by the millisecond.
             let speed = |t: f64| {
                 let v = derivative(&|t| w.wander(t), t);
-                v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+                match axes {
+                    Axes::One => v[2] * v[2],
+                    Axes::Three => v[0] * v[0] + v[1] * v[1] + v[2] * v[2],
+                }
             };
             let stop = (0..1000)
                 .map(|i| hold - 1.0 + i as f64 * 1e-3)
