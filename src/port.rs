@@ -230,7 +230,7 @@ impl Port {
             && predicted < 0.0
             && moved > MIN_MOTION
             && drift.dot(dx) > 0.0
-            && far(drift) > NOISE * self.settings.resolution
+            && (far(drift) > NOISE * self.settings.resolution || self.energy < 0.0)
         {
             // `-brake . dx = -predicted`: the damper takes the prediction back to zero.
             let mut strength = least(-predicted / moved, 2.0 * max_force);
@@ -304,5 +304,7 @@ const MIN_MOTION: f32 = 1.0e-9;
 /// Motion over the last [`MAX_DELAY`]` + 1` ticks of at most a count of the encoder on every
 /// axis is taken as noise, in counts: a device at rest reads a count now and then, and a
 /// damper on that speed, a tick or two late, pushes it rather than brakes it. A device that
-/// keeps moving a count a tick is not at rest, and is damped.
+/// keeps moving a count a tick is not at rest, and is damped; so is slower motion, one way,
+/// once the observed energy is below zero (a slow unloading gave out 1.4e-6 J a count at a
+/// time in the `passivity` tests).
 const NOISE: f32 = 1.5;

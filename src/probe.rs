@@ -266,12 +266,36 @@ impl<const G: usize> Probe<G> {
         if settings.stiffness > crate::stability::COUPLING_SHARE * k_max {
             return Err(Error::OutOfRange(Param::Stiffness));
         }
-        let (proxy_settings, port_settings) = (self.proxy_settings, self.port.settings());
-        *self = Self::new();
-        self.settings = settings;
-        self.proxy_settings = proxy_settings;
-        self.port = Port::new(port_settings);
-        self.configured = true;
+        // Field by field, not `*self = Self::new()`: that builds a whole probe, its `G`
+        // slots among them, on the stack to copy in (1,152 B more of a firmware's main frame
+        // at G = 24). The pattern names every field, so that a new one cannot be missed.
+        let Probe {
+            settings: own,
+            configured,
+            mode,
+            coupled,
+            last,
+            last_tool,
+            saturated,
+            carrying,
+            proxy_settings: _,
+            contact,
+            anchor,
+            anchored,
+            port,
+        } = self;
+        *own = settings;
+        *configured = true;
+        *mode = Mode::Contact;
+        coupled.clear();
+        *last = Vec3::ZERO;
+        *last_tool = None;
+        *saturated = false;
+        *carrying = false;
+        *contact = None;
+        *anchor = Anchor::NONE;
+        *anchored = false;
+        *port = Port::new(port.settings());
         Ok(())
     }
 
@@ -403,13 +427,15 @@ impl<const G: usize> Probe<G> {
     /// speed `v` (m/s) at which it closes on it, and with friction
     /// ([`ProxySettings::static_friction`]) a pull back along the surface; limited as
     /// [`tick`](Self::tick)'s is. The mesh gets its opposite, shared by the nodes around the
-    /// contact point ([`PATCH`](crate::contact::proxy::PATCH) of the mesh's elements, or
+    /// contact point (its triangle's corners and their neighbours,
+    /// [`NEIGHBOUR_SHARE`](crate::contact::proxy::NEIGHBOUR_SHARE), or within
     /// [`ProxySettings::reach`]), so the two sum to zero. The contact point stays on the
     /// surface while the tool is inside, wherever the nodes are. Out of contact the boundary
     /// is scanned (`O(B)`); in contact a walk of at most
     /// [`MAX_WALK`](crate::contact::proxy::MAX_WALK) steps follows the tool. A tool that
     /// starts inside the tissue does not touch it. In grasp mode, as `tick`.
-    /// Errors as `tick`'s, and `CapacityExceeded(Loads)` for a probe of fewer than 3 slots.
+    /// Errors as `tick`'s, and `CapacityExceeded(Loads)` for a probe of fewer than 3 slots
+    /// or fewer than the boundary's [`widest_patch`](Boundary::widest_patch).
     ///
     /// ```
     /// use springmesh::contact::{BoundaryBuffer, ProxySettings};
@@ -424,7 +450,9 @@ impl<const G: usize> Probe<G> {
     /// let boundary = surface.boundary(&mesh)?;
     /// let mut state: State<27> = State::new();
     /// state.reset(&mesh)?;
-    /// let mut probe: Probe<4> = Probe::new();
+    /// // Room for the widest reaction the surface gives.
+    /// assert!(boundary.widest_patch() <= 16);
+    /// let mut probe: Probe<16> = Probe::new();
     /// probe.configure(ProbeSettings::new(5.0, 0.0, 1.0, 1.0, 1.0e-3), &mesh, &mut state)?;
     /// // The cube's own faces, unshaded (its edges' vertex normals lean out).
     /// probe.set_proxy(ProxySettings { faceted: true, ..ProxySettings::DEFAULT })?;
@@ -448,7 +476,7 @@ impl<const G: usize> Probe<G> {
         }
         let checked = if !self.configured {
             Err(Error::Unconfigured)
-        } else if G < 3 {
+        } else if G < 3 || G < boundary.widest_patch() {
             Err(Error::CapacityExceeded(Capacity::Loads))
         } else {
             check_tool(tool)
@@ -472,7 +500,7 @@ impl<const G: usize> Probe<G> {
             Some(c) => {
                 self.carrying = false;
                 match self.proxy_settings.reach {
-                    0.0 => proxy::patch(boundary, x, &c, &mut self.coupled),
+                    0.0 => proxy::patch(boundary, &c, &mut self.coupled),
                     reach => proxy::wide_patch(boundary, x, &c, reach, &mut self.coupled),
                 }
             }
@@ -580,21 +608,29 @@ impl<const G: usize> Probe<G> {
     /// coupling force of their own) to carry it: the device force keeps ramping down within the
     /// slew and the mesh still feels its opposite.
     fn find_contacts<const N: usize>(&mut self, mesh: &Mesh<'_>, state: &State<N>, tool: Tool) {
-        let mut found: Vec<(u16, Vec3, Vec3), G> = Vec::new();
+        // In place, not gathered apart and copied: a second set of `G` slots on the stack.
+        // The last contacts are let go of at the first node found.
+        let mut found = false;
         self.saturated = false;
         for (i, _) in inside(mesh, state, tool) {
-            if found.push((i, Vec3::ZERO, Vec3::ZERO)).is_err() {
+            if !found {
+                self.coupled.clear();
+                found = true;
+            }
+            if self.coupled.push((i, Vec3::ZERO, Vec3::ZERO)).is_err() {
                 self.saturated = true;
             }
         }
-        if found.is_empty() && self.last != Vec3::ZERO {
+        if !found && self.last != Vec3::ZERO {
             self.carrying = true;
             for c in self.coupled.iter_mut() {
                 c.2 = Vec3::ZERO;
             }
         } else {
             self.carrying = false;
-            self.coupled = found;
+            if !found {
+                self.coupled.clear();
+            }
         }
     }
 

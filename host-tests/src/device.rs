@@ -223,7 +223,7 @@ impl Rig {
         let h = dt / SUBSTEPS as f64;
         let mut state = lobe.settled.clone();
         let boundary = lobe.boundary();
-        let mut probe: Box<Probe<16>> = Box::default();
+        let mut probe: Box<Probe<24>> = Box::default();
         let mut scratch = lobe.at_rest();
         probe
             .configure(self.settings, &lobe.mesh, &mut scratch)

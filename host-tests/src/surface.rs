@@ -36,7 +36,7 @@ pub fn boundary_of(mesh: &Mesh<'_>) -> Box<BoundaryBuffer<B>> {
 
 /// A lobe of `M` nodes, its boundary, the state settled under gravity, and room for `G`
 /// nodes in its probe's reaction (the haptic loop's 16 by default).
-pub struct Lobe<const M: usize = N, const G: usize = 16> {
+pub struct Lobe<const M: usize = N, const G: usize = 24> {
     /// The baked mesh.
     pub mesh: Mesh<'static>,
     /// Its boundary triangles.

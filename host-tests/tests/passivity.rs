@@ -97,11 +97,8 @@ fn passivity_with_the_controller_the_same_device_stays_passive() {
 /// The largest coupling the settings accept is `COUPLING_SHARE` of the mesh's stability
 /// ceiling: at every coupling up to it the observed energy never falls below -1e-6 J.
 ///
-/// A hold's kinetic energy falls below 1% of its first 10% in its last 10%, or, where the
-/// hold started nearly still, below the encoder's floor: the energy of the device moving
-/// one count a tick, the slowest motion the port can see. What is left under that floor is
-/// there as much with the controller off (the tissue's own ringing and the encoder's
-/// quantization), not the port's doing.
+/// No sustained oscillation: a hold's kinetic energy in its last 10% is below 1% of that in
+/// its first 10%.
 #[test]
 fn passivity_random_hand_motion_over_every_coupling_grip_and_delay() {
     let lobe = Lobe::new();
@@ -121,7 +118,6 @@ fn passivity_random_hand_motion_over_every_coupling_grip_and_delay() {
         },
     ];
     let (mut ticks, mut runs, mut seed) = (0usize, 0usize, 1u64);
-    let mut ringing: Vec<String> = Vec::new();
     let (mut worst_observed, mut worst_measured, mut worst_ratio) =
         (f64::INFINITY, f64::INFINITY, 0.0f64);
     let per_run = 1_000_000 / 54 + 1;
@@ -147,29 +143,7 @@ fn passivity_random_hand_motion_over_every_coupling_grip_and_delay() {
                     );
                     assert!(observed >= -1e-6, "{what}: observed {observed:e} J");
                     assert!(fmax <= rig.settings.max_force, "{what}: |F| {fmax}");
-                    let floor = 0.5 * device.mass * (device.resolution / lobe.dt as f64).powi(2);
-                    if last >= 0.01 * first {
-                        assert!(
-                            last < floor,
-                            "{what}: hold {first:e} -> {last:e} J, the encoder's floor {floor:e} J"
-                        );
-                        // The same run without the controller must ring as much, so that it
-                        // is the tissue's ringing and the encoder's, not the port's.
-                        let mut off = rig;
-                        off.port.controller = Controller::Off;
-                        let t = off.run(&lobe, Script::Random { seed, hold }, per_run);
-                        let alone = peak(&t.kinetic, held, (0.9, 1.0));
-                        assert!(
-                            last <= 2.0 * alone,
-                            "{what}: hold {first:e} -> {last:e} J, {alone:e} J without the controller"
-                        );
-                        ringing.push(format!(
-                            "{what}: {:.1}% ({:.1}% off), {first:.2e} -> {last:.2e} J, {:.3} of the floor",
-                            100.0 * last / first,
-                            100.0 * alone / first,
-                            last / floor
-                        ));
-                    }
+                    assert!(last < 0.01 * first, "{what}: hold {first:e} -> {last:e} J");
                     worst_observed = worst_observed.min(observed);
                     worst_measured = worst_measured.min(measured);
                     worst_ratio = worst_ratio.max(last / first);
@@ -183,13 +157,6 @@ fn passivity_random_hand_motion_over_every_coupling_grip_and_delay() {
         "random hand motion: {runs} runs, {ticks} ticks, largest coupling {largest:.1} N/m; port energy at least {worst_observed:.3e} J observed, {worst_measured:.3e} J measured; a hold's last 10% at most {:.2e} of its first 10% in kinetic energy",
         worst_ratio
     );
-    println!(
-        "holds above 1% of their first 10% in their last 10%, each below the encoder's floor (one count a tick), with and without the controller: {} of {runs}",
-        ringing.len()
-    );
-    for r in &ringing {
-        println!("  {r}");
-    }
     assert!(ticks >= 1_000_000);
     assert!(worst_measured >= -1e-4, "measured {worst_measured:e} J");
 }

@@ -151,8 +151,8 @@ fn proxy_slow_presses_feel_the_surface_everywhere_on_the_top() {
     }
     let highest = results.iter().map(|r| r.3.at4).fold(0.0, f64::max);
     println!(
-        "proxy memory: Probe<16> {} B, of which its contact {} B, its friction anchor {} B, its settings {} B and its device port {} B; the boundary 12 B a triangle ({} for the coarse lobe)",
-        std::mem::size_of::<springmesh::Probe<16>>(),
+        "proxy memory: Probe<24> {} B, of which its contact {} B, its friction anchor {} B, its settings {} B and its device port {} B; the boundary 12 B a triangle ({} for the coarse lobe)",
+        std::mem::size_of::<springmesh::Probe<24>>(),
         std::mem::size_of::<Option<springmesh::contact::Contact>>(),
         std::mem::size_of::<springmesh::contact::Anchor>() + 1,
         std::mem::size_of::<springmesh::contact::ProxySettings>(),
@@ -218,6 +218,24 @@ fn proxy_forces_balance_and_bad_tools_are_refused() {
         assert!(probe.mesh_forces().all(|(_, f)| f == Vec3::ZERO));
         assert!(probe.contact().is_none());
     }
+    // A probe with fewer slots than the surface's widest patch would cut the patch short,
+    // and a patch cut short jumps: refused, every tick, at zero force.
+    assert_eq!(boundary.widest_patch(), 18);
+    let mut small: Box<springmesh::Probe<17>> = Box::default();
+    let mut scratch = lobe.at_rest();
+    small
+        .configure(lobe.settings, &lobe.mesh, &mut scratch)
+        .unwrap();
+    let inside = Tool::new(
+        Vec3::new(0.001, 0.002, (top - 2e-3 + RADIUS as f64) as f32),
+        RADIUS,
+    );
+    assert_eq!(
+        small.surface_tick(&lobe.mesh, &boundary, &state, inside),
+        Err(Error::CapacityExceeded(springmesh::Capacity::Loads))
+    );
+    assert_eq!(small.force(), Vec3::ZERO);
+    assert_eq!(small.mesh_forces().count(), 0);
 }
 
 /// The boundary is checked when lent: a box's is closed and outward; the same triangles
@@ -322,6 +340,75 @@ fn proxy_slide_turns_smoothly_across_edges() {
         "proxy slide: 20 mm at 0.1 m/s, 3 mm deep, {crossings} contact triangles crossed; largest turn {worst:.2} degrees a tick, weakest force {weakest:.4} N"
     );
     assert!(crossings >= 2, "the slide crossed {crossings} edges");
+}
+
+/// A tool pressed 3 mm in (at 20 mm/s) and then held still, at every point of the grid and
+/// of the top triangles, at the largest coupling the settings accept: the tissue settles.
+/// The force's swing (largest less smallest magnitude) over the eighth second is under
+/// 1 mN and under half that over the fourth: the ringing dies out, at the tissue's own
+/// slow rate. A patch that jumps as the contact point crosses an edge (or is cut short by
+/// the probe's capacity) rings the tissue on and on under a still tool instead: up to 66 mN
+/// of swing, at about 30 Hz, with the patch of earlier versions.
+#[test]
+fn proxy_a_tool_held_still_settles() {
+    let lobe = Lobe::new();
+    let boundary = lobe.boundary();
+    let points: Vec<(f64, f64)> = grid()
+        .into_iter()
+        .chain(features(&lobe).into_iter().map(|(_, at)| at))
+        .collect();
+    let (mut worst, mut at_worst, mut mean, mut slowest) = (0.0f32, (0.0, 0.0), 0.0f32, 0.0f32);
+    for &at in &points {
+        let (top, _) = lobe.height(lobe.settled.positions(), at).unwrap();
+        let mut state = lobe.settled.clone();
+        let mut probe = lobe.probe();
+        let (mut lo, mut hi) = (f32::INFINITY, 0.0f32);
+        let mut fourth = 0.0f32;
+        for k in 0..8000 {
+            let bottom = top + 2e-3 - (0.02 * k as f64 * 1e-3).min(5e-3);
+            let centre = Vec3::new(at.0 as f32, at.1 as f32, (bottom + RADIUS as f64) as f32);
+            let f = probe
+                .surface_tick(&lobe.mesh, &boundary, &state, Tool::new(centre, RADIUS))
+                .unwrap();
+            springmesh::Integrator::step(
+                &mut springmesh::PositionVerlet,
+                &lobe.mesh,
+                &(&lobe.loads, &*probe),
+                &mut state,
+                lobe.dt,
+            )
+            .unwrap();
+            if (3000..4000).contains(&k) || k >= 7000 {
+                (lo, hi) = (lo.min(f.length()), hi.max(f.length()));
+            }
+            if k == 3999 {
+                fourth = hi - lo;
+                (lo, hi) = (f32::INFINITY, 0.0);
+            }
+        }
+        assert!(hi > 0.0, "at {at:?}: no contact");
+        mean += hi / points.len() as f32;
+        let eighth = hi - lo;
+        assert!(
+            eighth < 0.5 * fourth || eighth < 1e-5,
+            "at {at:?}: swing {fourth} N over the fourth second, {eighth} N over the eighth"
+        );
+        slowest = slowest.max(eighth / fourth);
+        if eighth > worst {
+            (worst, at_worst) = (eighth, at);
+        }
+    }
+    println!(
+        "proxy held still 3 mm in at {} points, {:.1} N/m: the force's swing over the eighth second at most {:.3} mN (at x {:.0} mm, y {:.0} mm) and {:.2} of the fourth's at most; the force {:.1} mN on average",
+        points.len(),
+        lobe.settings.stiffness,
+        worst * 1e3,
+        at_worst.0 * 1e3,
+        at_worst.1 * 1e3,
+        slowest,
+        mean * 1e3
+    );
+    assert!(worst < 1e-3, "swing {worst} N at {at_worst:?}");
 }
 
 /// The widest reaction patch the coarse lobe gives on its own over the top (m): `PATCH`

@@ -311,6 +311,7 @@ fn call(
     g: &mut Gen,
     m: &mut Campaign,
     probe: &mut springmesh::Probe<4>,
+    surface: &mut springmesh::Probe<12>,
     integ: &mut springmesh_host_tests::golden::Suite<64, 256>,
 ) -> Result<(), Error> {
     let n = m.node_count();
@@ -479,7 +480,7 @@ fn call(
         24 => fixed_near_its_ranges(g, m),
         25 => bound_at_a_material_corner(g),
         26 => clip_at_a_magnitude(g, m, probe),
-        27 => touch_a_surface(g, probe),
+        27 => touch_a_surface(g, surface),
         _ => {
             if g.below(8) == 0 {
                 m.clear();
@@ -497,7 +498,7 @@ static TICKS_CHECKED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU6
 /// What every accepted tick must hand on: a finite device force within the limit, finite mesh
 /// forces, and the two summing to zero (to 1e-5 of the device force, or to f32's resolution of
 /// subnormal forces).
-fn check_probe(probe: &springmesh::Probe<4>, f: Vec3) {
+fn check_probe<const G: usize>(probe: &springmesh::Probe<G>, f: Vec3) {
     TICKS_CHECKED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let limit = probe.settings().max_force;
     assert!(
@@ -628,7 +629,9 @@ fn bound_at_a_material_corner(g: &mut Gen) -> Result<(), Error> {
 
 /// Surface contact on a small box with tools from the odd values, probe settings from the
 /// edges: every tick is refused with the probe at zero force, or balanced and within the limit.
-fn touch_a_surface(g: &mut Gen, probe: &mut springmesh::Probe<4>) -> Result<(), Error> {
+/// The probe has room for the box's widest patch (all its 12 nodes), which a probe needs to
+/// touch a surface at all.
+fn touch_a_surface(g: &mut Gen, probe: &mut springmesh::Probe<12>) -> Result<(), Error> {
     use springmesh::mesh::TetSource;
     let b = TetBox::new(
         [2, 1, 1],
@@ -733,11 +736,12 @@ fn reliability_campaign() {
     let mut g = Gen(0x5eed_1234_abcd_0042);
     let mut m: Box<Campaign> = Box::default();
     let mut probe: springmesh::Probe<4> = springmesh::Probe::new();
+    let mut surface: springmesh::Probe<12> = springmesh::Probe::new();
     let mut suite: Box<springmesh_host_tests::golden::Suite<64, 256>> = Box::default();
     let (mut refused, mut diverged, mut steps_ok) = (0u64, 0u64, 0u64);
     for k in 0..total {
         let before = snapshot(&*m);
-        match call(&mut g, &mut m, &mut probe, &mut suite) {
+        match call(&mut g, &mut m, &mut probe, &mut surface, &mut suite) {
             Ok(()) => {
                 assert!(
                     m.positions()

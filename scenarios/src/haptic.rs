@@ -40,7 +40,7 @@ pub enum Touch {
 /// The two contacts, by the scenario name of their golden rows.
 pub const TOUCHES: [(&str, Touch); 2] = [("haptic", Touch::Nodes), ("proxy", Touch::Surface)];
 /// Nodes the probe can couple at once.
-pub const COUPLED: usize = 16;
+pub const COUPLED: usize = 24;
 /// The tool's radius (m).
 pub const TOOL_RADIUS: f32 = 0.004;
 /// Deepest press below the lobe's top (m).

@@ -21,6 +21,8 @@ pub const NO_NEIGHBOUR: u16 = u16::MAX;
 pub struct Boundary<'a> {
     triangles: &'a [[u16; 3]],
     neighbours: &'a [[u16; 3]],
+    /// The most nodes a reaction's patch takes, over the triangles.
+    widest: u16,
 }
 
 impl<'a> Boundary<'a> {
@@ -31,7 +33,7 @@ impl<'a> Boundary<'a> {
     /// the edge the other way round and name this triangle back, or a closed surface that
     /// encloses a negative volume at rest (`MisorientedBoundary`: it faces inward); an edge
     /// with no neighbour on a mesh with tetrahedra (`OpenBoundary`: a solid's surface is
-    /// closed). `O(B)`, once.
+    /// closed). `O(B)`, once, and the [`widest_patch`](Self::widest_patch) counted.
     ///
     /// ```
     /// use springmesh::contact::{Boundary, BoundaryBuffer};
@@ -108,17 +110,33 @@ impl<'a> Boundary<'a> {
         if solid && volume.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
             return Err(Error::MisorientedBoundary);
         }
-        Ok(Boundary {
+        let mut lent = Boundary {
             triangles,
             neighbours,
-        })
+            widest: 0,
+        };
+        let widest = (0..count as u16)
+            .map(|t| crate::contact::proxy::patch_size(&lent, t))
+            .fold(0, usize::max);
+        lent.widest = widest as u16;
+        Ok(lent)
     }
 
     /// No triangles: a mesh with nothing to touch.
     pub const EMPTY: Boundary<'static> = Boundary {
         triangles: &[],
         neighbours: &[],
+        widest: 0,
     };
+
+    /// The most nodes the reaction to a contact on this surface is shared by (the contact
+    /// triangle's corners and their neighbours): the least `G` of a
+    /// [`Probe`](crate::Probe) that touches it with
+    /// [`surface_tick`](crate::Probe::surface_tick), which refuses a smaller one, since a
+    /// patch cut short jumps as the contact point crosses an edge.
+    pub fn widest_patch(&self) -> usize {
+        self.widest as usize
+    }
 
     /// The triangles, node indices wound outward.
     pub fn triangles(&self) -> &'a [[u16; 3]] {

@@ -12,7 +12,9 @@
 //!   the normal there is shaded from the vertex normals;
 //! - [`Probe::surface_tick`](crate::Probe::surface_tick) turns that contact into the device
 //!   force, limited as every probe force is, and hands its opposite to the nodes around the
-//!   contact point (the reaction's patch, [`proxy::PATCH`]), so that the two sum to zero.
+//!   contact point (the reaction's patch, [`proxy::NEIGHBOUR_SHARE`]), so that the two sum
+//!   to zero. A probe needs room for the surface's
+//!   [`widest_patch`](Boundary::widest_patch).
 
 pub mod boundary;
 pub mod proxy;

@@ -12,9 +12,9 @@
 //!
 //! The worst case a tick, out of contact: `B` distances, then a walk (`MAX_WALK x
 //! MAX_VALENCE` closest points), the shading (`3 MAX_VALENCE` face normals) and the reaction's
-//! patch (`3 MAX_VALENCE` triangles, or `G MAX_VALENCE` under a
-//! [`reach`](ProxySettings::reach)); in contact, the same less the `B` distances. The
-//! Cortex-M4F's count of the coarse lobe's worst tick (196 triangles), on the tick of first
+//! patch (`3 MAX_VALENCE` triangles, each node found among at most `G`, or `G MAX_VALENCE`
+//! triangles under a [`reach`](ProxySettings::reach)); in contact, the same less the `B`
+//! distances. The Cortex-M4F's count of the coarse lobe's worst tick (196 triangles), on the tick of first
 //! contact, is in docs/firmware.md (`examples/stm32f405/report.sh` writes it).
 //!
 //! Force shading (Morgenbesser & Srinivasan 1996): the force's direction is the normal
@@ -40,20 +40,34 @@ pub const MAX_WALK: usize = 8;
 /// Triangles visited around a vertex, at most: for its normal and for the walk.
 pub const MAX_VALENCE: usize = 16;
 
-/// The reaction's reach around the contact point, in longest edges of the contact triangle.
+/// The least radius of a wide reaction ([`ProxySettings::reach`] above 0), in longest edges
+/// of the contact triangle: a shorter reach is widened to it, so that the patch always takes
+/// in the contact triangle's neighbours. The radius then follows the contact triangle, and
+/// jumps at its edges, wherever a triangle's `PATCH` longest edges exceed the reach: a reach
+/// of at least `PATCH` of the surface's longest edge keeps the patch continuous.
+pub const PATCH: f32 = 2.5;
+
+/// A neighbour's share of a vertex's stencil, against the vertex's own 1.
 ///
 /// A reaction on the contact triangle's corners alone is a point load, and a coarse mesh is
 /// several times softer under a point load at a node than between nodes (on the coarse
-/// lobe's top, in a development run with the corners alone: 0.025 N at a node against a
-/// 0.115 N at a centroid, 4 mm in), which a user feels as soft spots. Shared instead over the corners of
-/// the triangles around the contact triangle's corners, by the smooth weight
-/// `(1 - d^2 / rho^2)^2` of their distance `d` from the contact point with `rho` 2.5 longest
-/// edges, the load is a patch about two elements across, and the surface is as stiff at a
-/// node as between nodes (within 0.75 to 1.14 of the mean on the coarse lobe,
-/// `cargo test --release -p springmesh-host-tests --test proxy`). The price: the surface is
-/// felt at the mesh's resolution, so a coarse mesh feels stiffer than a fine one would, unless
-/// [`ProxySettings::reach`] gives both the same patch in metres.
-pub const PATCH: f32 = 2.5;
+/// lobe's top, in a development run with the corners alone: 0.025 N at a node against
+/// 0.115 N at a centroid, 4 mm in), which a user feels as soft spots. The patch, by default,
+/// is instead the blend, by the contact point's barycentric weights, of its triangle's
+/// corners' stencils: a corner and its neighbours on the surface, the corner weighted 1 and
+/// each neighbour this much, normalised. 4 mm in, the coarse lobe's top is then 0.64 to 1.20
+/// of its mean stiffness (`cargo test --release -p springmesh-host-tests --test proxy`).
+///
+/// A stencil is the vertex's own, whichever triangle the contact is on, so the patch is
+/// continuous as the contact point crosses an edge (the corner left behind has weight 0 on
+/// both sides) or a vertex. A patch that jumps there rings the tissue under a tool held
+/// still, on and on: up to 66 mN of swing at about 30 Hz on the coarse lobe at the largest
+/// coupling the settings accept, with the patch of earlier versions (a radius taken from the
+/// contact triangle, cut at 16 nodes). The same test holds the swing of a held tool under
+/// 1 mN and dying out. The price: the surface is felt at the mesh's resolution, so a coarse
+/// mesh feels stiffer than a fine one would, unless [`ProxySettings::reach`] gives both the
+/// same patch in metres.
+pub const NEIGHBOUR_SHARE: f32 = 0.7;
 
 /// How the proxy renders the surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -70,8 +84,8 @@ pub struct ProxySettings {
     /// as a share of the normal force, while the proxy slides. 0 by default.
     pub dynamic_friction: f32,
     /// The reaction's reach (m). 0, the default, for the mesh's own patch: the contact
-    /// triangle's corners and their neighbours within [`PATCH`] longest edges of it. Above 0,
-    /// every surface node within the wider of `reach` and that radius, walked ring by ring,
+    /// triangle's corners and their neighbours ([`NEIGHBOUR_SHARE`]). Above 0, every surface
+    /// node within the wider of `reach` and [`PATCH`] longest edges, walked ring by ring,
     /// up to the probe's `G` nodes: a reach in metres makes the feel the tissue's rather than
     /// the mesh's, and the coarse and the 840-node lobe agree under the same one
     /// (docs/haptics.md).
@@ -528,45 +542,80 @@ fn walk(boundary: &Boundary<'_>, x: &[Vec3], from: u16, p: Vec3) -> Option<(u16,
 }
 
 /// The nodes that share the reaction to contact `c` and their shares, into `out` as
-/// `(node, (share, 0, 0), 0)` (the probe's coupling slots): the contact triangle's corners
-/// and their neighbours on the surface, within [`PATCH`] of its longest edge from the contact
-/// point, weighted `(1 - d^2 / rho^2)^2` and normalised; up to `G` of them, the corners
-/// first. At most `3 MAX_VALENCE` triangles visited. [`wide_patch`] under a reach.
+/// `(node, (share, 0, 0), 0)` (the probe's coupling slots): each corner's stencil (the
+/// corner and its neighbours on the surface, [`NEIGHBOUR_SHARE`]) weighted by the contact
+/// point's barycentric weight on it, summed; up to `G` nodes, the corners first, and
+/// normalised. The shares are continuous in the contact point: crossing an edge, the corner
+/// left behind has weight 0 on both sides, and at a vertex every triangle around it gives
+/// that vertex's stencil. At most `3 MAX_VALENCE` triangles visited. [`wide_patch`] under a
+/// reach.
 pub(crate) fn patch<const G: usize>(
     boundary: &Boundary<'_>,
-    x: &[Vec3],
     c: &Contact,
     out: &mut heapless::Vec<(u16, Vec3, Vec3), G>,
 ) {
     out.clear();
-    let Some(corners) = boundary.corners(c.triangle, x) else {
-        return;
-    };
-    let rho2 = own_reach2(corners);
-    let mut add = |i: u16| {
-        if out.iter().any(|o| o.0 == i) {
-            return;
-        }
-        if let Some(w) = x.get(i as usize).and_then(|p| share(*p, c.point, rho2)) {
+    let add = |i: u16, w: f32, out: &mut heapless::Vec<(u16, Vec3, Vec3), G>| match out
+        .iter_mut()
+        .find(|o| o.0 == i)
+    {
+        Some(o) => o.1.x += w,
+        None => {
             let _ = out.push((i, Vec3::new(w, 0.0, 0.0), Vec3::ZERO));
         }
     };
+    // The corners first, distinct, into an empty patch.
     for &v in &c.corners {
-        add(v);
+        let _ = out.push((v, Vec3::ZERO, Vec3::ZERO));
     }
     let tris = boundary.triangles();
-    // Around each corner, each triangle adds the node after that corner: every neighbour
-    // of the corner once (an open rim's last one is the rim's own corner, already in).
-    for &v in &c.corners {
+    for (&v, &b) in c.corners.iter().zip(&c.weights) {
+        // Around each corner, each triangle gives the node after that corner: every
+        // neighbour of the corner once (an open rim's last one is missed, whichever
+        // triangle the walk starts from).
+        let mut ring: heapless::Vec<u16, MAX_VALENCE> = heapless::Vec::new();
         around(boundary, c.triangle, v, |u| {
             if let Some(tri) = tris.get(u as usize) {
                 if let Some(k) = corner(*tri, v) {
-                    add(tri[(k + 1) % 3]);
+                    let _ = ring.push(tri[(k + 1) % 3]);
                 }
             }
         });
+        let own = b / (1.0 + NEIGHBOUR_SHARE * ring.len() as f32);
+        add(v, own, out);
+        for &u in &ring {
+            add(u, NEIGHBOUR_SHARE * own, out);
+        }
     }
     normalise(out);
+}
+
+/// How many nodes [`patch`] takes at triangle `t`: its corners and their neighbours.
+pub(crate) fn patch_size(boundary: &Boundary<'_>, t: u16) -> usize {
+    let Some(&tri) = boundary.triangles().get(t as usize) else {
+        return 0;
+    };
+    let mut nodes: heapless::Vec<u16, { 3 + 3 * MAX_VALENCE }> = heapless::Vec::new();
+    let mut add = |i: u16| {
+        if !nodes.contains(&i) {
+            let _ = nodes.push(i);
+        }
+    };
+    for &v in &tri {
+        add(v);
+    }
+    let tris = boundary.triangles();
+    for &v in &tri {
+        around(boundary, t, v, |u| {
+            if let Some(k) = tris
+                .get(u as usize)
+                .and_then(|&o| corner(o, v).map(|k| o[(k + 1) % 3]))
+            {
+                add(k);
+            }
+        });
+    }
+    nodes.len()
 }
 
 /// [`patch`] under a [`reach`](ProxySettings::reach) (m) > 0: every surface node within

@@ -138,7 +138,8 @@ pub(crate) fn begin<const N: usize>(
         if bad.is_none() {
             if i as usize >= n {
                 bad = Some(Error::IndexOutOfRange);
-            } else if crate::error::finite_vec(f, Param::Force).is_err() {
+            } else if !(f.x.is_finite() && f.y.is_finite() && f.z.is_finite() && f.is_finite()) {
+                // `finite_vec`'s test, inline: it runs once a coupled node a step.
                 bad = Some(Error::NonFinite(Param::Force));
             }
         }

@@ -99,7 +99,7 @@ fn main() -> ! {
     static mut GOLDEN: Goldens = Goldens::new();
     static mut PLAIN: c_step::Plain<{ BIG.node_count() }> = c_step::Plain::new();
     static mut TIMING: Timing = Timing::new();
-    static mut PROBE: Probe<8> = Probe::new();
+    static mut PROBE: Probe<24> = Probe::new();
     static mut TOUR_PROBE: Probe<4> = Probe::new();
     static mut COPY: springmesh::mesh::MeshBuffer<
         { golden::SQUARE.node_count() },
@@ -434,7 +434,7 @@ fn stack_report(
     sq: &mut SquareScenario,
     te: &mut TetScenario,
     lobe: &mut LobeScenario,
-    probe: &mut Probe<8>,
+    probe: &mut Probe<24>,
 ) -> u32 {
     let mut failures = 0u32;
     let (r, used) = stack::measure(|| golden::square_setup(sq));
