@@ -187,7 +187,9 @@ pub(crate) fn non_negative(v: f32, p: Param) -> Result<(), Error> {
 
 /// `Ok` when every component of `v` is finite and so is its squared length: a vector of
 /// magnitude past about 1.8e19 would overflow the first force evaluation, and a step would
-/// report it as a divergence, so it is refused here as `OutOfRange`.
+/// report it as a divergence, so it is refused here as `OutOfRange`. Inline: the step's
+/// check calls it once a coupled node a step.
+#[inline(always)]
 pub(crate) fn finite_vec(v: crate::Vec3, p: Param) -> Result<(), Error> {
     if !(v.x.is_finite() && v.y.is_finite() && v.z.is_finite()) {
         Err(Error::NonFinite(p))

@@ -14,8 +14,8 @@
 //! MAX_VALENCE` closest points), the shading (`3 MAX_VALENCE` face normals) and the reaction's
 //! patch (`3 MAX_VALENCE` triangles, each node found among at most `G`, or `G MAX_VALENCE`
 //! triangles under a [`reach`](ProxySettings::reach)); in contact, the same less the `B`
-//! distances. The Cortex-M4F's count of the coarse lobe's worst tick (196 triangles), on the tick of first
-//! contact, is in docs/firmware.md (`examples/stm32f405/report.sh` writes it).
+//! distances. The Cortex-M4F's count of the coarse lobe's worst tick (196 triangles), on the
+//! tick of first contact, is in docs/firmware.md (`examples/stm32f405/report.sh` writes it).
 //!
 //! Force shading (Morgenbesser & Srinivasan 1996): the force's direction is the normal
 //! interpolated from the contact triangle's vertex normals (each the area-weighted sum of the
@@ -568,18 +568,10 @@ pub(crate) fn patch<const G: usize>(
     for &v in &c.corners {
         let _ = out.push((v, Vec3::ZERO, Vec3::ZERO));
     }
-    let tris = boundary.triangles();
     for (&v, &b) in c.corners.iter().zip(&c.weights) {
-        // Around each corner, each triangle gives the node after that corner: every
-        // neighbour of the corner once (an open rim's last one is missed, whichever
-        // triangle the walk starts from).
         let mut ring: heapless::Vec<u16, MAX_VALENCE> = heapless::Vec::new();
-        around(boundary, c.triangle, v, |u| {
-            if let Some(tri) = tris.get(u as usize) {
-                if let Some(k) = corner(*tri, v) {
-                    let _ = ring.push(tri[(k + 1) % 3]);
-                }
-            }
+        neighbours(boundary, c.triangle, v, |u| {
+            let _ = ring.push(u);
         });
         let own = b / (1.0 + NEIGHBOUR_SHARE * ring.len() as f32);
         add(v, own, out);
@@ -604,18 +596,25 @@ pub(crate) fn patch_size(boundary: &Boundary<'_>, t: u16) -> usize {
     for &v in &tri {
         add(v);
     }
-    let tris = boundary.triangles();
     for &v in &tri {
-        around(boundary, t, v, |u| {
-            if let Some(k) = tris
-                .get(u as usize)
-                .and_then(|&o| corner(o, v).map(|k| o[(k + 1) % 3]))
-            {
-                add(k);
-            }
-        });
+        neighbours(boundary, t, v, &mut add);
     }
     nodes.len()
+}
+
+/// Calls `visit` for each neighbour on the surface of node `v`, a corner of triangle `t`:
+/// around it, each triangle gives the node after `v`, so every neighbour comes once (an open
+/// rim's last one is missed, whichever triangle the walk starts from).
+#[inline(always)]
+fn neighbours(boundary: &Boundary<'_>, t: u16, v: u16, mut visit: impl FnMut(u16)) {
+    let tris = boundary.triangles();
+    around(boundary, t, v, |u| {
+        if let Some(tri) = tris.get(u as usize) {
+            if let Some(k) = corner(*tri, v) {
+                visit(tri[(k + 1) % 3]);
+            }
+        }
+    });
 }
 
 /// [`patch`] under a [`reach`](ProxySettings::reach) (m) > 0: every surface node within

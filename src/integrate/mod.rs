@@ -138,8 +138,7 @@ pub(crate) fn begin<const N: usize>(
         if bad.is_none() {
             if i as usize >= n {
                 bad = Some(Error::IndexOutOfRange);
-            } else if !(f.x.is_finite() && f.y.is_finite() && f.z.is_finite() && f.is_finite()) {
-                // `finite_vec`'s test, inline: it runs once a coupled node a step.
+            } else if crate::error::finite_vec(f, Param::Force).is_err() {
                 bad = Some(Error::NonFinite(Param::Force));
             }
         }
