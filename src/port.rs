@@ -11,18 +11,25 @@
 //! A device rarely has that much damping, and the hand holding it changes with every grip, so
 //! the port does not rely on it. Each tick, the passivity observer (Hannaford & Ryu 2002) adds
 //! the work the device did on the virtual environment, `-F . dx` for the force `F` that acted
-//! while the device moved by `dx`: exact for a held force, up to the encoder's resolution.
-//! The passivity controller then predicts the work of the forces still to act (those in
-//! flight and the new one) at the present velocity, and when that would take the energy below
-//! zero it adds a damper `-a v` to the new force, just strong enough to bring it back to zero
-//! and bounded by the device's force limit. Where the environment is passive the energy stays
-//! positive and the damper never acts: the device feels the coupling alone.
+//! while the device moved by `dx`: exact for a held force, up to the encoder's resolution
+//! ([`PortSettings::floor`]). The controller then adds a damper `-a v` to the new force:
+//! - a steady one in contact, 1.5 times the damping the sampled, late coupling lacks to be
+//!   stable (`K T (1/2 + d) - B - b`, Gil et al.) and 0.3 N s/m more, so that a device let
+//!   go of comes to rest;
+//! - more when the observer predicts the work of the coupling's forces still to act (those in
+//!   flight and the new one) would take the energy below zero: just enough to bring it back.
+//!
+//! Its damping is at most twice `K T (1/2 + d)` above the steady one, bounded by the coupling
+//! and not by the device, so that a port told no mass, or a wrong one, cannot ring the device
+//! with its own damper; with a mass it also stays below half the damping that rings that mass
+//! `d` ticks late. Its force is at most the coupling's: the device feels at most twice the
+//! coupling, and at contact, where the coupling is small, the brake is too.
 //!
 //! The damper is between the device and the ground, not the mesh: the mesh feels the coupling
 //! alone, and the device force is the coupling's plus [`Port::brake`], within the force limit
 //! and the slew of the last output, as the coupling's is. Fixed work: a loop over the
-//! [`MAX_DELAY`] forces in flight and one square root a tick; up to five divisions more and
-//! the limits when the damper acts.
+//! [`MAX_DELAY`] forces in flight, two square roots and a division a tick; up to four
+//! divisions more and the limits when the damper acts.
 
 use crate::error::{non_negative, Error, Param};
 use crate::math::Vec3;
@@ -61,7 +68,8 @@ pub struct PortSettings {
     pub resolution: f32,
     /// The device's effective mass at the tip (kg), >= 0; 0 when unknown. A damper that acts
     /// `delay` ticks late on a mass `m` rings when its damping passes about
-    /// `2 m sin(pi / (4 delay + 2)) / T`: the controller's damping stays below half that.
+    /// `2 m sin(pi / (4 delay + 2)) / T`: with a mass, the controller's damping stays below
+    /// half that; without, the coupling bounds it (the module doc).
     pub mass: f32,
 }
 
@@ -85,9 +93,25 @@ impl PortSettings {
         non_negative(self.resolution, Param::Position)?;
         non_negative(self.mass, Param::Mass)
     }
+
+    /// The lowest port energy (J) a passive loop may show on a device whose forces stay
+    /// within `force` (N): the observer sees the motion to within the encoder's resolution
+    /// on each axis, and the work of a force over that motion is out of its sight.
+    pub fn floor(&self, force: f32) -> f32 {
+        -FLOOR_ENERGY - FLOOR_COUNTS * self.resolution * force
+    }
 }
 
-/// Colgate & Brown's passivity condition for a virtual coupling, `b > K (T / 2 + d T) + |B|`.
+/// The energy (J) below zero the floor allows whatever the resolution: rounding.
+pub const FLOOR_ENERGY: f32 = 1.0e-6;
+
+/// The encoder counts of motion, at the largest force, whose work the observer cannot see.
+pub const FLOOR_COUNTS: f32 = 4.0;
+
+/// Colgate & Brown's passivity condition for a virtual coupling, `b > K (T / 2 + d T) + |B|`,
+/// and the stability margin of a device let go of on it, `b + B - K (T / 2 + d T)` (Gil,
+/// Avello, Rubio & Florez 2004): the coupling's own damper `B` breaks passivity but steadies the
+/// device.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Colgate {
@@ -95,6 +119,14 @@ pub struct Colgate {
     pub required: f32,
     /// The device's own damping (N s/m), from [`PortSettings::device_damping`].
     pub device: f32,
+    /// The damping (N s/m) by which the device and the coupling's damper exceed what the
+    /// sampled, late spring gives out: above 0 a device let go of on the coupling comes to
+    /// rest without the controller, below 0 it buzzes unless the controller steadies it.
+    /// At the stiffness the device feels (the coupling in series with the tissue) the edge
+    /// is within 15% of the spring's share over delays of 0 to 2 ticks, masses of 0.03 to
+    /// 0.3 kg and 1 and 4 kHz (`cargo test -p springmesh-host-tests --test safety`); at the
+    /// coupling's own stiffness, which is stiffer, the margin errs on the safe side.
+    pub margin: f32,
 }
 
 impl Colgate {
@@ -106,17 +138,29 @@ impl Colgate {
     /// // 200 N/m at 1 kHz with a tick of delay needs 0.3 N s/m; a device with 0.01 has less.
     /// let c = Colgate::of(200.0, 0.0, 1.0e-3, 1, 0.01);
     /// assert!((c.required - 0.3).abs() < 1e-6 && !c.holds());
+    /// // Nor is it stable let go of: 0.29 N s/m short.
+    /// assert!((c.margin + 0.29).abs() < 1e-6 && !c.stable());
+    /// // A coupling damper of 0.4 N s/m steadies it, though it is not passive.
+    /// let damped = Colgate::of(200.0, 0.4, 1.0e-3, 1, 0.01);
+    /// assert!(damped.stable() && !damped.holds());
     /// ```
     pub fn of(stiffness: f32, damping: f32, tick: f32, delay: u8, device_damping: f32) -> Colgate {
+        let spring = stiffness * tick * (0.5 + delay as f32);
         Colgate {
-            required: stiffness * tick * (0.5 + delay as f32) + damping.abs(),
+            required: spring + damping.abs(),
             device: device_damping,
+            margin: device_damping + damping - spring,
         }
     }
 
     /// True when the device's damping alone keeps the coupling passive.
     pub fn holds(&self) -> bool {
         self.device > self.required
+    }
+
+    /// True when a device let go of on the coupling comes to rest without the controller.
+    pub fn stable(&self) -> bool {
+        self.margin > 0.0
     }
 }
 
@@ -133,6 +177,8 @@ pub struct Port {
     position: Option<Vec3>,
     /// The device's motion (m) over each of the ticks before the last, newest first.
     motion: [Vec3; MAX_DELAY],
+    /// The damper's part (N) of each force in `sent`.
+    braked: [Vec3; MAX_DELAY + 1],
     /// The damper's force (N) in the last output, and its damping (N s/m).
     brake: Vec3,
     damping: f32,
@@ -153,6 +199,7 @@ impl Port {
             sent: [Vec3::ZERO; MAX_DELAY + 1],
             position: None,
             motion: [Vec3::ZERO; MAX_DELAY],
+            braked: [Vec3::ZERO; MAX_DELAY + 1],
             brake: Vec3::ZERO,
             damping: 0.0,
         }
@@ -187,7 +234,8 @@ impl Port {
     /// One tick: observes the work of the last tick, with the device now at `position` (m)
     /// after `tick` (s), and returns the force (N) for the device, `coupling` plus the
     /// controller's damper, within `max_force` (N) in magnitude and `max_slew` (N) of the
-    /// last output.
+    /// last output. `law` is the coupling the device feels: its stiffness (N/m) and damping
+    /// (N s/m), 0 out of contact.
     ///
     /// Out of line, once a tick, so that the firmware's report can count its instructions.
     #[inline(never)]
@@ -196,6 +244,7 @@ impl Port {
         coupling: Vec3,
         position: Vec3,
         tick: f32,
+        law: Law,
         (max_force, max_slew): (f32, f32),
     ) -> Vec3 {
         let dx = match self.position {
@@ -206,11 +255,13 @@ impl Port {
         // `check` keeps the delay within MAX_DELAY; the `min` says so to the compiler.
         let d = (self.settings.delay as usize).min(MAX_DELAY);
         self.energy -= self.sent[d].dot(dx);
+        // Only the coupling's own forces in flight: the damper's are the controller's, and
+        // a prediction that counted them would feed each brake into the next.
         let (mut in_flight, mut spread) = (coupling, 0.0);
-        for (j, f) in self.sent[..MAX_DELAY].iter().enumerate() {
+        for (j, (f, b)) in self.sent[..MAX_DELAY].iter().zip(&self.braked).enumerate() {
             if j < d {
-                in_flight += *f;
-                spread += l1(*f);
+                in_flight += *f - *b;
+                spread += l1(*f - *b);
             }
         }
         let drift = self.motion.iter().fold(dx, |a, m| a + *m);
@@ -226,18 +277,38 @@ impl Port {
         let unseen = (spread + l1(coupling)) * self.settings.resolution * (d as f32 + 1.0);
         let reserve = spread * moved + unseen;
         let predicted = self.energy - in_flight.dot(dx) - reserve;
-        let (brake, damping) = if self.settings.controller == Controller::On
-            && predicted < 0.0
-            && moved > MIN_MOTION
-            && drift.dot(dx) > 0.0
-            && (far(drift) > NOISE * self.settings.resolution || self.energy < 0.0)
-        {
-            // `-brake . dx = -predicted`: the damper takes the prediction back to zero.
-            let mut strength = least(-predicted / moved, 2.0 * max_force);
-            if self.settings.mass > 0.0 {
-                let ring = self.settings.mass * RING[d] / tick;
-                strength = least(strength, ring * moved / tick);
+        let lag = tick * (0.5 + d as f32);
+        let mut gain = 0.0;
+        if self.settings.controller == Controller::On && moved > MIN_MOTION && drift.dot(dx) > 0.0 {
+            // The damping the sampled, late coupling lacks to be stable on the device
+            // (Gil et al.: `b + B > K T (1/2 + d)`), with room to spare: a device let go
+            // of comes to rest.
+            let lacking = law.stiffness * lag - law.damping - self.settings.device_damping;
+            let steady = if law.stiffness > 0.0 {
+                STABILISE * lacking.max(0.0) + REST
+            } else {
+                0.0
+            };
+            gain = steady;
+            if predicted < 0.0
+                && (far(drift) > NOISE * self.settings.resolution || self.energy < 0.0)
+            {
+                // `-brake . dx = -predicted`: the damper takes the prediction back to zero.
+                let passive = -predicted * tick / (moved * moved);
+                if passive > gain {
+                    gain = passive;
+                }
             }
+            // Bounded by what the coupling can give out, not by the device: a damper
+            // stiffer than that, a tick or two late, rings a device of unknown mass.
+            gain = least(gain, steady + GAIN * law.stiffness * lag);
+            if self.settings.mass > 0.0 {
+                gain = least(gain, self.settings.mass * RING[d] / tick);
+            }
+        }
+        // Never more than the coupling's own force: the device feels at most twice it.
+        let strength = least(gain * moved / tick, coupling.length());
+        let (brake, damping) = if strength > 0.0 {
             (dx * (-strength / moved), strength * tick / moved)
         } else {
             (Vec3::ZERO, 0.0)
@@ -253,8 +324,10 @@ impl Port {
         self.damping = damping;
         for j in (1..=MAX_DELAY).rev() {
             self.sent[j] = self.sent[j - 1];
+            self.braked[j] = self.braked[j - 1];
         }
         self.sent[0] = out;
+        self.braked[0] = self.brake;
         self.position = Some(position);
         out
     }
@@ -263,8 +336,10 @@ impl Port {
     pub(crate) fn interrupt(&mut self) {
         for j in (1..=MAX_DELAY).rev() {
             self.sent[j] = self.sent[j - 1];
+            self.braked[j] = self.braked[j - 1];
         }
         self.sent[0] = Vec3::ZERO;
+        self.braked[0] = Vec3::ZERO;
         self.position = None;
         self.motion = [Vec3::ZERO; MAX_DELAY];
         self.brake = Vec3::ZERO;
@@ -297,6 +372,27 @@ fn least(a: f32, b: f32) -> f32 {
 /// damper `d` ticks late stays below (`v' = v - (a T / m) v` delayed rings past the full
 /// value).
 const RING: [f32; MAX_DELAY + 1] = [1.0, 0.5, 0.309];
+
+/// The coupling the device feels, for the controller.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub(crate) struct Law {
+    /// Stiffness (N/m).
+    pub stiffness: f32,
+    /// Damping (N s/m).
+    pub damping: f32,
+}
+
+/// The controller's stabilising damper, in the damping the coupling lacks (1).
+const STABILISE: f32 = 1.5;
+
+/// The damping (N s/m) the controller adds in contact beyond what steadies the coupling,
+/// so that a device let go of comes to rest: a drag of 6 mN at 20 mm/s, and a sixtieth of
+/// the damping that rings a 30 g device two ticks late at 1 kHz.
+const REST: f32 = 0.3;
+
+/// The controller's largest damping, in `K T (1/2 + d)` (1): twice the damping the coupling
+/// gives out at most.
+const GAIN: f32 = 2.0;
 
 /// The least motion (m) a tick over which the controller damps.
 const MIN_MOTION: f32 = 1.0e-9;

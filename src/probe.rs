@@ -67,7 +67,7 @@ use crate::error::{finite_vec, non_negative, positive, Capacity, Error, Param};
 use crate::load::Load;
 use crate::math::Vec3;
 use crate::mesh::Mesh;
-use crate::port::{Colgate, Port, PortSettings};
+use crate::port::{Colgate, Law, Port, PortSettings};
 use crate::spring::MIN_LENGTH;
 use crate::state::State;
 use heapless::Vec;
@@ -338,7 +338,9 @@ impl<const G: usize> Probe<G> {
     /// Colgate & Brown's condition for these settings, for one coupling (the device feels
     /// `stiffness` in surface contact, that times the coupled nodes in node contact) at the
     /// device tick and the port's delay: whether the device's own damping keeps the coupling
-    /// passive without the controller.
+    /// passive without the controller, and the margin by which a device let go of on it is
+    /// stable (at the coupling's stiffness, not the softer series of it and the tissue the
+    /// device feels: on the safe side).
     pub fn colgate(&self) -> Colgate {
         let (s, p) = (self.settings, self.port.settings());
         Colgate::of(
@@ -674,10 +676,21 @@ impl<const G: usize> Probe<G> {
             // Nothing to push on: the coupling's force must be what the mesh feels, zero.
             self.last = Vec3::ZERO;
         }
+        // The coupling the device feels: one spring in surface contact, one a node else.
+        let springs = match (count, surface) {
+            (0, _) => 0.0,
+            (_, Some(_)) => 1.0,
+            (n, None) => n as f32,
+        };
+        let law = Law {
+            stiffness: springs * s.stiffness,
+            damping: springs * s.damping,
+        };
         self.port.output(
             self.last,
             tool.position,
             s.device_dt,
+            law,
             (s.max_force, s.max_slew),
         )
     }

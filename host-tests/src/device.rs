@@ -108,6 +108,13 @@ pub enum Script {
     Tap,
     /// Pressed 3 mm deep, stroked 8 mm either way along x at 0.5 Hz.
     Stroke,
+    /// Down at `speed` (m/s) from 2 mm above to `depth` (m) below, then held.
+    Press {
+        /// Speed (m/s).
+        speed: f64,
+        /// Depth (m) of the set point below the surface.
+        depth: f64,
+    },
     /// Pressed 4 mm deep as `Hold`, let go of at `at` (s): from then on there is no hand.
     Release {
         /// When the hand lets go (s).
@@ -138,6 +145,13 @@ pub struct Rig {
     pub port: PortSettings,
     /// The probe's settings (the lobe's, or stiffer).
     pub settings: ProbeSettings,
+    /// The mass told to the port, in the device's true mass (1): 0 for "unknown", 3 for a
+    /// mass told three times too large.
+    pub told: f64,
+    /// Device ticks a mesh step (1 or more): above 1 the probe's `surface_tick` comes before
+    /// each mesh step and `fast_tick` at the device ticks between, at `dt / rate`; `delay`
+    /// and every trace entry are in device ticks.
+    pub rate: usize,
 }
 
 /// What a run gave, one entry a tick.
@@ -149,6 +163,8 @@ pub struct Trace {
     pub observed: Vec<f32>,
     /// The device force (N) sent.
     pub force: Vec<Vec3>,
+    /// The coupling's part of it (N): the force less the port's brake.
+    pub coupling: Vec<Vec3>,
     /// The device's kinetic energy (J).
     pub kinetic: Vec<f64>,
     /// The device's position (m).
@@ -157,6 +173,8 @@ pub struct Trace {
     pub damping: Vec<f32>,
     /// The tick the hand stopped and held at, for [`Script::Random`].
     pub hold: Option<usize>,
+    /// The height (m) of the tool's centre where its sphere touches the settled surface.
+    pub touch: f64,
 }
 
 /// The residual weight (N) of the device let go of in [`Rig::let_go`]: a gravity
@@ -195,6 +213,8 @@ impl Rig {
             delay,
             port: PortSettings::DEFAULT,
             settings: lobe.settings,
+            told: 1.0,
+            rate: 1,
         }
     }
 
@@ -219,20 +239,25 @@ impl Rig {
     /// Runs `script` for `ticks` ticks from the settled lobe, the device at rest at the
     /// script's start.
     pub fn run(&self, lobe: &Lobe, script: Script, ticks: usize) -> Trace {
-        let dt = lobe.dt as f64;
+        let rate = self.rate.max(1);
+        let dt = lobe.dt as f64 / rate as f64;
         let h = dt / SUBSTEPS as f64;
         let mut state = lobe.settled.clone();
         let boundary = lobe.boundary();
         let mut probe: Box<Probe<24>> = Box::default();
         let mut scratch = lobe.at_rest();
+        let settings = ProbeSettings {
+            device_dt: self.settings.dt / rate as f32,
+            ..self.settings
+        };
         probe
-            .configure(self.settings, &lobe.mesh, &mut scratch)
+            .configure(settings, &lobe.mesh, &mut scratch)
             .expect("settings");
         probe
             .set_port(PortSettings {
                 delay: self.delay as u8,
                 resolution: self.device.resolution as f32,
-                mass: self.device.mass as f32,
+                mass: (self.told * self.device.mass) as f32,
                 ..self.port
             })
             .expect("port");
@@ -248,23 +273,33 @@ impl Rig {
         let mut work = 0.0f64;
         let mut out = Trace {
             hold: wander.stop.map(|t| (t / dt).ceil() as usize),
+            touch: touch[2],
             ..Trace::default()
         };
         let m = self.device.mass;
         for k in 0..ticks {
             let t0 = k as f64 * dt;
             let q = self.device.resolution;
-            let read = x.map(|c| (c / q).round() * q);
+            let read = if q > 0.0 {
+                x.map(|c| (c / q).round() * q)
+            } else {
+                x
+            };
             let tool = Tool::new(
                 Vec3::new(read[0] as f32, read[1] as f32, read[2] as f32),
                 RADIUS,
             );
-            let f = probe
-                .surface_tick(&lobe.mesh, &boundary, &state, tool)
-                .expect("tick");
-            PositionVerlet
-                .step(&lobe.mesh, &(&lobe.loads, &*probe), &mut state, lobe.dt)
-                .expect("step");
+            let f = if k % rate == 0 {
+                let f = probe
+                    .surface_tick(&lobe.mesh, &boundary, &state, tool)
+                    .expect("tick");
+                PositionVerlet
+                    .step(&lobe.mesh, &(&lobe.loads, &*probe), &mut state, lobe.dt)
+                    .expect("step");
+                f
+            } else {
+                probe.fast_tick(&lobe.mesh, &state, tool).expect("tick")
+            };
             held.rotate_right(1);
             held[0] = [f.x as f64, f.y as f64, f.z as f64];
             let applied = held[self.delay];
@@ -298,6 +333,7 @@ impl Rig {
             out.energy.push(work);
             out.observed.push(probe.port().energy());
             out.force.push(f);
+            out.coupling.push(f - probe.port().brake());
             out.kinetic
                 .push(0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
             out.position.push(x);
@@ -395,6 +431,7 @@ impl Wander {
         let ramp = |depth: f64| 2e-3 - (0.02 * t).min(2e-3 + depth);
         match self.script {
             Script::Hold { depth } => [0.0, 0.0, ramp(depth)],
+            Script::Press { speed, depth } => [0.0, 0.0, 2e-3 - (speed * t).min(2e-3 + depth)],
             Script::Release { .. } => [0.0, 0.0, ramp(4e-3)],
             Script::Tap => {
                 let phase = (t % 0.3) / 0.1;

@@ -84,9 +84,9 @@ fn passivity_with_the_controller_the_same_device_stays_passive() {
     );
     assert!(observed >= -1e-6 && measured >= -1e-6);
     assert!(fmax <= rig.settings.max_force);
-    // The buzz does not grow. (It does not die out either: the device has almost no
-    // friction, and a passive port only takes back what it gave.)
-    assert!(last <= first, "{first:e} -> {last:e}");
+    // The buzz dies out: the device has almost no friction, and a port that only took back
+    // what it gave would leave it ringing; the controller's stabiliser damps it.
+    assert!(last < 0.01 * first, "{first:e} -> {last:e}");
     assert!(acted > 0);
 }
 

@@ -1,0 +1,403 @@
+//! The device port tried as a device maker would (issue 33): a closed loop through a simulated
+//! device and hand (`springmesh_host_tests::device`) on the coarse lobe at the haptic loop's
+//! settings, over the masses a port can be told (unknown, true, three times and a third of the
+//! true one), delays of 0 to 2 ticks, encoders of 0 to 20 um, devices at 1 and 4 kHz, and
+//! presses, holds, wanders and let-gos at couplings up to the largest `configure` accepts.
+
+use springmesh::port::{Controller, PortSettings};
+use springmesh::{stability, Vec3};
+use springmesh_host_tests::device::{Axes, Device, Hand, Rig, Script, Trace};
+use springmesh_host_tests::surface::Lobe;
+
+/// The largest coupling (N/m) the haptic loop's settings accept on `lobe`.
+fn largest(lobe: &Lobe) -> f32 {
+    let mut scratch = lobe.at_rest();
+    stability::COUPLING_SHARE
+        * stability::max_coupling_stiffness(
+            &lobe.mesh,
+            &mut scratch,
+            lobe.dt,
+            lobe.settings.damping,
+        )
+}
+
+/// What one run showed.
+#[derive(Debug, Default, Clone, Copy)]
+struct Seen {
+    /// Peak-to-peak (N) of the device force over the hold's last half, along the axis that
+    /// swings most.
+    swing: f64,
+    /// The largest coupling force (N) over the same ticks.
+    coupling: f64,
+    /// The lowest port energy (J), observed and measured on the device's true motion.
+    observed: f64,
+    measured: f64,
+    /// The largest force (N) the device got.
+    force: f64,
+    /// The largest brake (N) on a device moving into the tissue, and that tick's coupling.
+    brake_in: f64,
+    coupling_in: f64,
+}
+
+/// The ticks of `trace` from `from` on.
+fn seen(trace: &Trace, from: usize) -> Seen {
+    let n = trace.force.len();
+    let tail = &trace.force[from.min(n)..];
+    let swing = (0..3)
+        .map(|a| {
+            let c = |f: &Vec3| [f.x, f.y, f.z][a] as f64;
+            let hi = tail.iter().map(c).fold(f64::NEG_INFINITY, f64::max);
+            let lo = tail.iter().map(c).fold(f64::INFINITY, f64::min);
+            hi - lo
+        })
+        .fold(0.0, f64::max);
+    let coupling = trace.coupling[from.min(n)..]
+        .iter()
+        .map(|f| f.length() as f64)
+        .fold(0.0, f64::max);
+    let mut s = Seen {
+        swing,
+        coupling,
+        observed: trace.observed.iter().map(|&e| e as f64).fold(0.0, f64::min),
+        measured: trace.energy.iter().cloned().fold(0.0, f64::min),
+        force: trace
+            .force
+            .iter()
+            .map(|f| f.length() as f64)
+            .fold(0.0, f64::max),
+        ..Seen::default()
+    };
+    for k in 1..n {
+        let v = sub(trace.position[k], trace.position[k - 1]);
+        let c = trace.coupling[k];
+        let inward = v[0] * c.x as f64 + v[1] * c.y as f64 + v[2] * c.z as f64 <= 0.0;
+        let brake = (trace.force[k] - c).length() as f64;
+        if inward && brake > s.brake_in {
+            (s.brake_in, s.coupling_in) = (brake, c.length() as f64);
+        }
+    }
+    s
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// The mean kinetic energy (J) over ticks `range`.
+fn kinetic(trace: &Trace, range: std::ops::Range<usize>) -> f64 {
+    let n = range.len() as f64;
+    trace.kinetic[range].iter().sum::<f64>() / n
+}
+
+#[test]
+fn safety_port_presses_holds_and_wanders_over_every_mass_delay_encoder_and_rate() {
+    let lobe = Lobe::new();
+    let largest = largest(&lobe);
+    let hands = [
+        Hand::LOOSE,
+        Hand::FIRM,
+        Hand {
+            stiffness: 1000.0,
+            damping: 6.0,
+        },
+    ];
+    let (mut runs, mut worst_swing, mut worst_brake, mut worst_floor) = (0, 0.0f64, 0.0f64, 0.0f64);
+    let mut failures = Vec::new();
+    for rate in [1usize, 4] {
+        for told in [0.0, 1.0, 3.0, 1.0 / 3.0] {
+            for delay in 0..=2 {
+                for resolution in [0.0, 5e-6, 2e-5] {
+                    for (i, script) in [
+                        Script::Press {
+                            speed: 4e-3,
+                            depth: 4e-3,
+                        },
+                        Script::Hold { depth: 3e-3 },
+                        Script::Random {
+                            seed: 7 + runs as u64,
+                            hold: 1.5,
+                        },
+                    ]
+                    .into_iter()
+                    .enumerate()
+                    {
+                        let hand = hands[(runs + i) % hands.len()];
+                        let device = Device {
+                            mass: [0.03, 0.1, 0.3][(runs / 3) % 3],
+                            resolution,
+                            axes: if i == 2 { Axes::Three } else { Axes::One },
+                            ..Device::LIGHT
+                        };
+                        let mut rig = Rig::new(&lobe, device, hand, delay);
+                        rig.told = told;
+                        rig.rate = rate;
+                        rig.settings.stiffness = [0.5, 1.0][runs % 2] * largest;
+                        let (ticks, hold) = match script {
+                            Script::Press { .. } => (2500, 1500),
+                            Script::Hold { .. } => (1500, 500),
+                            _ => (2500, 1500),
+                        };
+                        let trace = rig.run(&lobe, script, ticks * rate);
+                        let from = (hold + (ticks - hold) / 2) * rate;
+                        let s = seen(&trace, from);
+                        let floor = PortSettings {
+                            resolution: resolution as f32,
+                            ..PortSettings::DEFAULT
+                        }
+                        .floor(s.force as f32) as f64;
+                        let what = format!(
+                            "{rate} kHz, told {told:.2} of {} kg, delay {delay}, {:.0} um, {script:?}, {hand:?}, {:.1} N/m",
+                            device.mass,
+                            resolution * 1e6,
+                            rig.settings.stiffness
+                        );
+                        if s.swing > 2.0 * s.coupling.max(1e-3) {
+                            failures.push(format!(
+                                "{what}: swing {:.4} N, coupling {:.4} N",
+                                s.swing, s.coupling
+                            ));
+                        }
+                        if s.brake_in > s.coupling_in + 1e-6 {
+                            failures.push(format!(
+                                "{what}: brake {:.4} N moving in, coupling {:.4} N",
+                                s.brake_in, s.coupling_in
+                            ));
+                        }
+                        if s.observed < floor || s.measured < floor {
+                            failures.push(format!("{what}: energy {:.3e} J observed, {:.3e} J measured, floor {floor:.3e} J", s.observed, s.measured));
+                        }
+                        worst_swing = worst_swing.max(s.swing / s.coupling.max(1e-3));
+                        worst_brake = worst_brake.max(s.brake_in / s.coupling_in.max(1e-9));
+                        worst_floor = worst_floor.max(s.measured.min(s.observed) / floor);
+                        assert!(s.force <= rig.settings.max_force as f64);
+                        runs += 1;
+                    }
+                }
+            }
+        }
+    }
+    println!(
+        "port safety: {runs} runs; hold swing at most {worst_swing:.2} of the coupling force; brake moving in at most {worst_brake:.2} of the coupling force; port energy at most {worst_floor:.2} of the floor; {} failures",
+        failures.len()
+    );
+    for f in failures.iter().take(40) {
+        println!("  {f}");
+    }
+    assert!(failures.is_empty());
+}
+
+/// Ticks (at 1 kHz) of a let-go run: 1 s pressed, 8 s let go of.
+const LET_GO: usize = 9000;
+
+/// A light device pressed 4 mm in by `hand`, let go of at 1 s, resting on the tissue under
+/// the device's residual weight: the mean kinetic energy (J) in the first and the last of
+/// the eight seconds after, and the trace.
+fn let_go(lobe: &Lobe, rig: &Rig) -> (f64, f64, Trace) {
+    let rate = rig.rate;
+    let trace = rig.run(lobe, Script::Release { at: 1.0 }, LET_GO * rate);
+    let (first, last) = (
+        kinetic(&trace, 1000 * rate..2000 * rate),
+        kinetic(&trace, (LET_GO - 1000) * rate..LET_GO * rate),
+    );
+    (first, last, trace)
+}
+
+#[test]
+fn safety_port_a_device_let_go_of_comes_to_rest() {
+    let lobe = Lobe::new();
+    let largest = largest(&lobe);
+    let (mut runs, mut worst) = (0, 0.0f64);
+    let mut failures = Vec::new();
+    for rate in [1usize, 4] {
+        for told in [0.0, 1.0, 3.0, 1.0 / 3.0] {
+            for delay in 0..=2 {
+                for (resolution, mass) in [(0.0, 0.05), (5e-6, 0.03), (2e-5, 0.3)] {
+                    let device = Device {
+                        mass,
+                        resolution,
+                        weight: springmesh_host_tests::device::WEIGHT,
+                        ..Device::LIGHT
+                    };
+                    let hand = [Hand::LOOSE, Hand::FIRM, Hand::TIGHT][runs % 3];
+                    let mut rig = Rig::new(&lobe, device, hand, delay);
+                    rig.told = told;
+                    rig.rate = rate;
+                    rig.settings.stiffness = [1.0, 0.5][runs % 2] * largest;
+                    let (first, last, trace) = let_go(&lobe, &rig);
+                    let s = seen(&trace, (LET_GO - 1000) * rate);
+                    let what = format!(
+                        "{rate} kHz, told {told:.2} of {mass} kg, delay {delay}, {:.0} um, {hand:?}, {:.1} N/m",
+                        resolution * 1e6,
+                        rig.settings.stiffness
+                    );
+                    if last >= 0.01 * first {
+                        failures.push(format!("{what}: kinetic {first:.3e} -> {last:.3e} J"));
+                    }
+                    if s.swing > 2.0 * s.coupling.max(1e-3) {
+                        failures.push(format!(
+                            "{what}: swing {:.4} N, coupling {:.4} N",
+                            s.swing, s.coupling
+                        ));
+                    }
+                    worst = worst.max(last / first);
+                    runs += 1;
+                }
+            }
+        }
+    }
+    println!(
+        "let go: {runs} runs; the last second's kinetic energy at most {worst:.2e} of the first's; {} failures",
+        failures.len()
+    );
+    for f in failures.iter().take(40) {
+        println!("  {f}");
+    }
+    assert!(failures.is_empty());
+}
+
+/// A grip with no damping of its own does not grow with the controller on.
+#[test]
+fn safety_port_an_undamped_grip_does_not_grow() {
+    let lobe = Lobe::new();
+    let largest = largest(&lobe);
+    let mut worst = 0.0f64;
+    for rate in [1usize, 4] {
+        for delay in 0..=2 {
+            for stiffness in [200.0, 1000.0] {
+                let hand = Hand {
+                    stiffness,
+                    damping: 0.0,
+                };
+                let mut rig = Rig::new(&lobe, Device::LIGHT, hand, delay);
+                rig.told = 0.0;
+                rig.rate = rate;
+                rig.settings.stiffness = largest;
+                let trace = rig.run(&lobe, Script::Hold { depth: 3e-3 }, 4000 * rate);
+                let (first, last) = (
+                    kinetic(&trace, 1000 * rate..2000 * rate),
+                    kinetic(&trace, 3000 * rate..4000 * rate),
+                );
+                println!("undamped grip {stiffness} N/m, delay {delay}, {rate} kHz: kinetic {first:.3e} -> {last:.3e} J");
+                assert!(last <= first, "{first:e} -> {last:e}");
+                worst = worst.max(last / first);
+            }
+        }
+    }
+    println!("undamped grip: the last second's kinetic energy at most {worst:.2} of the second's");
+}
+
+/// The stiffness (N/m) a device let go of rests on: the coupling of `stiffness` (N/m) in
+/// series with the tissue, force over depth in the last second of a let-go run with a
+/// device damped well past the edge.
+fn felt(lobe: &Lobe, stiffness: f32) -> f32 {
+    let device = Device {
+        friction: 0.5,
+        resolution: 0.0,
+        weight: springmesh_host_tests::device::WEIGHT,
+        ..Device::LIGHT
+    };
+    let mut rig = Rig::new(lobe, device, Hand::LOOSE, 0);
+    rig.port.controller = Controller::Off;
+    rig.settings.stiffness = stiffness;
+    let (_, _, trace) = let_go(lobe, &rig);
+    let last = trace.force.len() - 1000..trace.force.len();
+    let force: f64 = trace.coupling[last.clone()]
+        .iter()
+        .map(|f| f.z as f64)
+        .sum();
+    let depth: f64 = trace.position[last]
+        .iter()
+        .map(|p| trace.touch - p[2])
+        .sum();
+    (force / depth) as f32
+}
+
+/// `Colgate::margin` tells a device let go of on the coupling, without the controller, that
+/// comes to rest from one that buzzes, over couplings up to the largest accepted, device
+/// damping, masses, delays and rates. Taken at the stiffness the device feels, every run
+/// whose margin is over [`EDGE`] of the spring's share is stable, every one under it
+/// unstable; taken at the coupling's own, as `Probe::colgate` reports it, no buzzing device
+/// is called stable.
+/// How near the edge (in the spring's share of the margin) a run may go either way.
+const EDGE: f32 = 0.15;
+
+#[test]
+fn safety_colgate_margin_separates_stable_from_unstable_devices() {
+    let lobe = Lobe::new();
+    let largest = largest(&lobe);
+    let felts = [1.0, 0.5, 0.25].map(|f| felt(&lobe, f * largest));
+    let (mut stable, mut unstable, mut edge) = (0, 0, 0);
+    let mut wrong = Vec::new();
+    for rate in [1usize, 4] {
+        for delay in 0..=2u8 {
+            for friction in [0.001, 0.01, 0.03, 0.06, 0.12, 0.2] {
+                for (fraction_index, (fraction, mass)) in [(1.0, 0.05), (0.5, 0.3), (0.25, 0.03)]
+                    .into_iter()
+                    .enumerate()
+                {
+                    let device = Device {
+                        mass,
+                        friction,
+                        resolution: 0.0,
+                        weight: springmesh_host_tests::device::WEIGHT,
+                        ..Device::LIGHT
+                    };
+                    let mut rig = Rig::new(&lobe, device, Hand::LOOSE, delay as usize);
+                    rig.port.controller = Controller::Off;
+                    rig.rate = rate;
+                    rig.settings.stiffness = fraction * largest;
+                    let s = rig.settings;
+                    let conservative = springmesh::port::Colgate::of(
+                        s.stiffness,
+                        s.damping,
+                        s.dt / rate as f32,
+                        delay,
+                        friction as f32,
+                    );
+                    let (first, last, _) = let_go(&lobe, &rig);
+                    let felt = felts[fraction_index];
+                    let c = springmesh::port::Colgate::of(
+                        felt,
+                        s.damping,
+                        s.dt / rate as f32,
+                        delay,
+                        friction as f32,
+                    );
+                    let spring = c.required - s.damping;
+                    let grows = last > first;
+                    let what = format!(
+                        "{rate} kHz, delay {delay}, b {friction}, {mass} kg, {:.1} N/m felt {felt:.1} N/m: margin {:.4} N s/m ({:.2} of the spring's {spring:.4}), conservative {:.4}, kinetic {first:.2e} -> {last:.2e} J",
+                        s.stiffness, c.margin, c.margin / spring, conservative.margin
+                    );
+                    // The coupling's own stiffness gives a margin that never calls a
+                    // buzzing device stable.
+                    if conservative.stable() && grows {
+                        wrong.push(format!("conservative: {what}"));
+                    }
+                    println!("{what}");
+                    if c.margin.abs() < EDGE * spring {
+                        edge += 1;
+                    } else if c.stable() {
+                        stable += 1;
+                        if grows {
+                            wrong.push(what);
+                        }
+                    } else {
+                        unstable += 1;
+                        if !grows {
+                            wrong.push(what);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    println!(
+        "colgate margin: {stable} stable and {unstable} unstable as it says, {edge} within {EDGE} of the edge, {} wrong",
+        wrong.len()
+    );
+    for w in &wrong {
+        println!("  wrong: {w}");
+    }
+    assert!(wrong.is_empty() && stable > 10 && unstable > 10);
+}
