@@ -77,7 +77,10 @@ pub enum Capacity {
 }
 
 /// Every way a springmesh call can fail. More may come: match with a wildcard.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+///
+/// A refusal that has a limit names it: the stiffest coupling accepted, the longest step, the
+/// room a probe needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Error {
@@ -120,6 +123,25 @@ pub enum Error {
     CouplingOverflow,
     /// A probe used before [`Probe::configure`](crate::Probe::configure) accepted settings.
     Unconfigured,
+    /// A coupling stiffer than the probe's mesh step takes on this mesh
+    /// ([`stability::COUPLING_SHARE`](crate::stability::COUPLING_SHARE) of
+    /// [`max_coupling_stiffness`](crate::stability::max_coupling_stiffness)).
+    CouplingTooStiff {
+        /// The stiffest coupling (N/m) accepted at this step.
+        ceiling: f32,
+    },
+    /// A mesh step this mesh cannot take with the probe's coupling at all: the mesh, with
+    /// the coupling's damper, is past its stability bound.
+    StepTooLong {
+        /// The longest step (s) at which the coupling asked for is accepted.
+        longest: f32,
+    },
+    /// A probe with fewer coupling slots `G` than the surface's widest reaction patch
+    /// ([`Boundary::widest_patch`](crate::contact::Boundary::widest_patch)).
+    ProbeTooSmall {
+        /// The slots the surface's widest patch needs.
+        needed: u16,
+    },
     /// A step produced a non-finite position or velocity at `node`. The state is not
     /// trustworthy: rebuild or reset the model, and use a smaller step.
     Diverged {
@@ -155,6 +177,21 @@ impl fmt::Display for Error {
             Error::StateMismatch => f.write_str("state sized for another mesh"),
             Error::Unconfigured => f.write_str("probe not configured"),
             Error::CouplingOverflow => f.write_str("probe coupling overflowed"),
+            Error::CouplingTooStiff { ceiling } => {
+                write!(f, "coupling stiffer than the {ceiling} N/m this step takes")
+            }
+            Error::StepTooLong { longest } => {
+                write!(
+                    f,
+                    "step longer than the {longest} s at which the coupling is stable"
+                )
+            }
+            Error::ProbeTooSmall { needed } => {
+                write!(
+                    f,
+                    "probe too small: the surface's widest patch needs {needed} slots"
+                )
+            }
             Error::Diverged { node } => write!(f, "simulation diverged at node {node}"),
             Error::Overflow { node } => write!(f, "fixed-point range left at node {node}"),
         }

@@ -25,10 +25,11 @@
 //! `d` ticks late. Its force is at most the coupling's: the device feels at most twice the
 //! coupling, and at contact, where the coupling is small, the brake is too.
 //!
-//! The damper is between the device and the ground, not the mesh: the mesh feels the coupling
+//! The damper acts along the coupling's force, where its spring is, and only in contact. It
+//! is between the device and the ground, not the mesh: the mesh feels the coupling
 //! alone, and the device force is the coupling's plus [`Port::brake`], within the force limit
 //! and the slew of the last output, as the coupling's is. Fixed work: a loop over the
-//! [`MAX_DELAY`] forces in flight, two square roots and a division a tick; up to four
+//! [`MAX_DELAY`] forces in flight, two square roots and two divisions a tick; up to four
 //! divisions more and the limits when the damper acts.
 
 use crate::error::{non_negative, Error, Param};
@@ -278,23 +279,29 @@ impl Port {
         let reserve = spread * moved + unseen;
         let predicted = self.energy - in_flight.dot(dx) - reserve;
         let lag = tick * (0.5 + d as f32);
+        // The damper acts along the coupling, where its spring is: a tool drawn along the
+        // surface is not dragged.
+        let pull = coupling.length();
+        let axis = if pull > 0.0 {
+            coupling * (1.0 / pull)
+        } else {
+            Vec3::ZERO
+        };
+        let along = axis.dot(dx);
+        let speed = along.abs();
         let mut gain = 0.0;
-        if self.settings.controller == Controller::On && moved > MIN_MOTION && drift.dot(dx) > 0.0 {
+        if self.settings.controller == Controller::On && speed > MIN_MOTION && drift.dot(dx) > 0.0 {
             // The damping the sampled, late coupling lacks to be stable on the device
-            // (Gil et al.: `b + B > K T (1/2 + d)`), with room to spare: a device let go
-            // of comes to rest.
+            // (Gil et al.: `b + B > K T (1/2 + d)`), with room to spare, and a little more:
+            // a device let go of comes to rest.
             let lacking = law.stiffness * lag - law.damping - self.settings.device_damping;
-            let steady = if law.stiffness > 0.0 {
-                STABILISE * lacking.max(0.0) + REST
-            } else {
-                0.0
-            };
+            let steady = STABILISE * lacking.max(0.0) + REST;
             gain = steady;
             if predicted < 0.0
                 && (far(drift) > NOISE * self.settings.resolution || self.energy < 0.0)
             {
                 // `-brake . dx = -predicted`: the damper takes the prediction back to zero.
-                let passive = -predicted * tick / (moved * moved);
+                let passive = -predicted * tick / (speed * speed);
                 if passive > gain {
                     gain = passive;
                 }
@@ -307,9 +314,10 @@ impl Port {
             }
         }
         // Never more than the coupling's own force: the device feels at most twice it.
-        let strength = least(gain * moved / tick, coupling.length());
+        let strength = least(gain * speed / tick, pull);
         let (brake, damping) = if strength > 0.0 {
-            (dx * (-strength / moved), strength * tick / moved)
+            let sign = if along > 0.0 { -1.0 } else { 1.0 };
+            (axis * (sign * strength), strength * tick / speed)
         } else {
             (Vec3::ZERO, 0.0)
         };

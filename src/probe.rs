@@ -63,12 +63,13 @@
 
 use crate::contact::boundary::Boundary;
 use crate::contact::proxy::{self, Anchor, Contact, ProxySettings};
-use crate::error::{finite_vec, non_negative, positive, Capacity, Error, Param};
+use crate::error::{finite_vec, non_negative, positive, Error, Param};
 use crate::load::Load;
 use crate::math::Vec3;
 use crate::mesh::Mesh;
 use crate::port::{Colgate, Law, Port, PortSettings};
 use crate::spring::MIN_LENGTH;
+use crate::stability::{max_coupling_step, max_coupling_stiffness};
 use crate::state::State;
 use heapless::Vec;
 
@@ -242,9 +243,10 @@ impl<const G: usize> Probe<G> {
     /// Refused, with the probe unchanged: a limit or the stiffness <= 0 or non-finite, a
     /// limit outside [`LIMIT_RANGE`], damping < 0, a step out of range, or a coupling stiffer
     /// than [`COUPLING_SHARE`](crate::stability::COUPLING_SHARE) of the stiffest stable for
-    /// `dt` on this mesh (`Error::OutOfRange(Param::Stiffness)`, see
-    /// [`max_coupling_stiffness`](crate::stability::max_coupling_stiffness), which uses the
-    /// force buffer of `scratch`, a state of this mesh, and its spring directions).
+    /// `dt` on this mesh ([`max_coupling_stiffness`], which uses the force buffer of
+    /// `scratch`, a state of this mesh): [`Error::CouplingTooStiff`] with that ceiling (N/m),
+    /// or [`Error::StepTooLong`] with the longest step (s) that takes the coupling, when the
+    /// mesh takes none at `dt`.
     pub fn configure<const N: usize>(
         &mut self,
         settings: ProbeSettings,
@@ -261,10 +263,23 @@ impl<const G: usize> Probe<G> {
         }
         crate::integrate::check_step(settings.dt)?;
         crate::integrate::check_step(settings.device_dt)?;
-        let k_max =
-            crate::stability::max_coupling_stiffness(mesh, scratch, settings.dt, settings.damping);
-        if settings.stiffness > crate::stability::COUPLING_SHARE * k_max {
-            return Err(Error::OutOfRange(Param::Stiffness));
+        let share = crate::stability::COUPLING_SHARE;
+        let ceiling = share * max_coupling_stiffness(mesh, scratch, settings.dt, settings.damping);
+        // Refused when NaN too.
+        let fits = settings.stiffness <= ceiling;
+        if !fits {
+            return Err(if ceiling > 0.0 {
+                Error::CouplingTooStiff { ceiling }
+            } else {
+                Error::StepTooLong {
+                    longest: max_coupling_step(
+                        mesh,
+                        scratch,
+                        settings.stiffness / share,
+                        settings.damping,
+                    ),
+                }
+            });
         }
         // Field by field, not `*self = Self::new()`: that builds a whole probe, its `G`
         // slots among them, on the stack to copy in (1,152 B more of a firmware's main frame
@@ -463,7 +478,11 @@ impl<const G: usize> Probe<G> {
     /// assert_eq!(probe.surface_tick(&mesh, &boundary, &state, above)?, Vec3::ZERO);
     /// let pressed = Tool::new(Vec3::new(0.005, 0.007, 0.021), 0.002);
     /// let f = probe.surface_tick(&mesh, &boundary, &state, pressed)?;
-    /// assert!((f.z - 5.0 * 0.001).abs() < 1e-6 && f.x.abs() < 1e-6); // pushed back out
+    /// // Pushed back out by the coupling, 5 N/m times 1 mm; while the tool moves, the device
+    /// // also gets the port's damper along it, at most as much again.
+    /// let c = probe.coupling_force();
+    /// assert!((c.z - 5.0 * 0.001).abs() < 1e-6 && c.x.abs() < 1e-6);
+    /// assert!(f.z >= c.z && f.z <= 2.0 * c.z + 1e-6);
     /// # Ok::<(), springmesh::Error>(())
     /// ```
     pub fn surface_tick<const N: usize>(
@@ -479,7 +498,9 @@ impl<const G: usize> Probe<G> {
         let checked = if !self.configured {
             Err(Error::Unconfigured)
         } else if G < 3 || G < boundary.widest_patch() {
-            Err(Error::CapacityExceeded(Capacity::Loads))
+            Err(Error::ProbeTooSmall {
+                needed: boundary.widest_patch().max(3) as u16,
+            })
         } else {
             check_tool(tool)
         };

@@ -56,8 +56,8 @@ impl Bounds {
 /// Computes the bounds of `mesh` with the spring directions of `state`. It reads the mesh and
 /// writes only the state's force buffer, its scratch (see [`State::forces`]). `O(N + S)`.
 pub fn bounds<const N: usize>(mesh: &Mesh<'_>, state: &mut State<N>) -> Bounds {
-    let w2 = row_bound(mesh, state, |s| s.k, false);
-    let g = row_bound(mesh, state, |s| s.c, true);
+    let w2 = row_bound(mesh, state, false, |s| s.k, false);
+    let g = row_bound(mesh, state, false, |s| s.c, true);
     let volumes = mesh
         .volume_terms()
         .iter()
@@ -85,22 +85,28 @@ fn abs_direction(x: &[Vec3], s: &Spring) -> Option<Vec3> {
 }
 
 /// `max_(i,a) (1/m_i) sum_j 2 coef_ij |n_a| |n|_1` over every spring, repulsive ones included
-/// (they may engage), with `n` the rest direction, and the volume terms' rows of their
-/// stiffness, or with `damping` of their damping ([`volume`](crate::volume)). Uses the force
-/// buffer as scratch.
+/// (they may engage), with `n` the direction at the state's positions (at the mesh's rest
+/// positions when `rest`), and the volume terms' rows of their stiffness, or with `damping`
+/// of their damping ([`volume`](crate::volume)). Uses the force buffer as scratch.
 fn row_bound<const N: usize>(
     mesh: &Mesh<'_>,
     state: &mut State<N>,
+    rest: bool,
     coef: impl Fn(&Spring) -> f32,
     damping: bool,
 ) -> f32 {
     let n = state.node_count();
+    let x: &[Vec3] = if rest {
+        mesh.rest_positions()
+    } else {
+        &state.pos[..n]
+    };
     let scratch = &mut state.force[..n];
     for f in scratch.iter_mut() {
         *f = Vec3::ZERO;
     }
     for s in mesh.springs() {
-        let Some(a) = abs_direction(&state.pos[..n], s) else {
+        let Some(a) = abs_direction(x, s) else {
             continue;
         };
         let row = a * (2.0 * coef(s) * (a.x + a.y + a.z));
@@ -110,13 +116,7 @@ fn row_bound<const N: usize>(
             }
         }
     }
-    crate::volume::add_rows(
-        mesh.tetrahedra(),
-        mesh.volume_terms(),
-        &state.pos[..n],
-        damping,
-        scratch,
-    );
+    crate::volume::add_rows(mesh.tetrahedra(), mesh.volume_terms(), x, damping, scratch);
     scratch
         .iter()
         .zip(mesh.inverse_masses())
@@ -137,8 +137,12 @@ pub const COUPLING_SHARE: f32 = 0.5;
 
 /// The stiffest coupling spring (N/m), with damping `coupling_damping` (N s/m), that may tie
 /// any free node of `mesh` to a kinematic point (a haptic tool) with the symplectic and
-/// Verlet integrators still stable at step `dt` (s). Negative when the mesh alone is already
-/// past the bound at `dt`.
+/// Verlet integrators still stable at step `dt` (s), at the mesh's rest directions whatever
+/// state is lent. Negative when the mesh, with the coupling's own damper, is already past the
+/// bound at `dt`: the damper takes its share of the step's budget, so the ceiling turns
+/// negative at a shorter step than [`Bounds::symplectic_step`] (on the 840-node lobe with the
+/// haptic loop's 0.01 N s/m, from about 233 us where the mesh alone is safe to 285 us).
+/// [`max_coupling_step`] is the longest step a given coupling takes.
 ///
 /// Derivation: a coupling spring to a moving point adds `k_c` to the diagonal of node `i`'s
 /// rows of `K` and `c_c` to those of `C`. The symplectic stability condition of a mode,
@@ -154,15 +158,73 @@ pub fn max_coupling_stiffness<const N: usize>(
     dt: f32,
     coupling_damping: f32,
 ) -> f32 {
+    least_over_free_nodes(mesh, state, |rows, m| {
+        4.0 / (dt * dt) * (m - 0.5 * dt * (rows.y + coupling_damping)) - rows.x
+    })
+}
+
+/// The longest step (s) at which a coupling of `stiffness` (N/m) and `coupling_damping`
+/// (N s/m) keeps every free node of `mesh` within the bound of [`max_coupling_stiffness`]:
+/// the root of `(r_k + k_c) h^2 / 4 + (r_c + c_c) h / 2 = m_i`, the least over the free
+/// nodes. Reads the mesh and writes only the state's force buffer. `O(N + S)`.
+///
+/// ```
+/// use springmesh::mesh::{MeshBuffer, SpringParams, SquareMesh};
+/// use springmesh::{stability, State};
+/// const SHEET: SquareMesh = SquareMesh::uniform(6, 3, 0.01, 0.02, SpringParams { stiffness: 100.0, damping: 0.05 });
+/// let mut b: MeshBuffer<{ SHEET.node_count() }, { SHEET.spring_count() }> = MeshBuffer::new();
+/// SHEET.build(&mut b)?;
+/// let mesh = b.mesh();
+/// let mut state: State<{ SHEET.node_count() }> = State::new();
+/// state.reset(&mesh)?;
+/// let h = stability::max_coupling_step(&mesh, &mut state, 50.0, 0.01);
+/// // At that step the ceiling is the coupling itself.
+/// let k = stability::max_coupling_stiffness(&mesh, &mut state, h, 0.01);
+/// assert!((k - 50.0).abs() < 0.01 * 50.0);
+/// # Ok::<(), springmesh::Error>(())
+/// ```
+pub fn max_coupling_step<const N: usize>(
+    mesh: &Mesh<'_>,
+    state: &mut State<N>,
+    stiffness: f32,
+    coupling_damping: f32,
+) -> f32 {
+    least_over_free_nodes(mesh, state, |rows, m| {
+        // k h^2 + 2 g h - 4 m = 0, by the root that does not cancel.
+        let (k, g) = (rows.x + stiffness, rows.y + coupling_damping);
+        4.0 * m / (g + crate::math::sqrt(g * g + 4.0 * m * k))
+    })
+}
+
+/// The least of `bound(rows, mass)` over the free nodes, with each node's stiffness and
+/// damping rows ([`coupling_rows`]) and its mass (kg); infinite when every node is pinned.
+fn least_over_free_nodes<const N: usize>(
+    mesh: &Mesh<'_>,
+    state: &mut State<N>,
+    bound: impl Fn(Vec3, f32) -> f32,
+) -> f32 {
+    coupling_rows(mesh, state);
+    state.force[..state.node_count()]
+        .iter()
+        .zip(mesh.masses())
+        .zip(mesh.inverse_masses())
+        .filter(|(_, w)| **w != 0.0)
+        .map(|((f, m), _)| bound(*f, *m))
+        .fold(f32::INFINITY, f32::min)
+}
+
+/// The stiffness and damping rows (`x`, `y`) of every node at the mesh's rest directions,
+/// into the state's force buffer: the ceiling is the mesh's, whatever state is lent.
+fn coupling_rows<const N: usize>(mesh: &Mesh<'_>, state: &mut State<N>) {
     let n = state.node_count();
-    let _ = row_bound(mesh, state, |s| s.k, false);
+    let _ = row_bound(mesh, state, true, |s| s.k, false);
     // row_bound leaves the per-coordinate stiffness rows in the buffer: keep their largest.
     for f in state.force[..n].iter_mut() {
         *f = Vec3::new(f.x.max(f.y).max(f.z), 0.0, 0.0);
     }
     // Damping rows, bounded per node by `2 c |n|_1 max_a |n_a|` (>= every coordinate's row).
     for s in mesh.springs() {
-        let Some(a) = abs_direction(&state.pos[..n], s) else {
+        let Some(a) = abs_direction(mesh.rest_positions(), s) else {
             continue;
         };
         let row = 2.0 * s.c * (a.x + a.y + a.z) * a.x.max(a.y).max(a.z);
@@ -172,16 +234,4 @@ pub fn max_coupling_stiffness<const N: usize>(
             }
         }
     }
-    let mut k_max = f32::INFINITY;
-    for ((f, m), w) in state.force[..n]
-        .iter()
-        .zip(mesh.masses())
-        .zip(mesh.inverse_masses())
-    {
-        if *w != 0.0 {
-            let k = 4.0 / (dt * dt) * (m - 0.5 * dt * (f.y + coupling_damping)) - f.x;
-            k_max = k_max.min(k);
-        }
-    }
-    k_max
 }

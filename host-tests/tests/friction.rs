@@ -6,6 +6,7 @@
 
 use springmesh::contact::{BoundaryBuffer, ProxySettings};
 use springmesh::mesh::{MeshBuffer, Split, TetBox, TetSource};
+use springmesh::port::{Controller, PortSettings};
 use springmesh::{Error, Material, Param, Probe, ProbeSettings, State, Tool, Vec3};
 use springmesh_host_tests::imbalance;
 
@@ -56,6 +57,14 @@ fn draw_set_up(set_up: impl FnOnce(&mut Probe<16>), path: &[f32]) -> Vec<(f32, f
             &mesh,
             &mut state,
         )
+        .unwrap();
+    // The friction law alone: the port's damper, which would brake the kinematic tool's
+    // motion along the coupling, is off.
+    probe
+        .set_port(PortSettings {
+            controller: Controller::Off,
+            ..PortSettings::DEFAULT
+        })
         .unwrap();
     set_up(&mut probe);
     let mut out = Vec::new();

@@ -172,11 +172,14 @@ fn probe_device_and_mesh_forces_sum_to_zero_every_tick() {
                 },
             )
             .unwrap();
+        // The mesh feels the coupling; the port's damper is between the device and the ground.
         let on_mesh = probe.mesh_forces().fold(Vec3::ZERO, |a, (_, f)| a + f);
+        let c = probe.coupling_force();
         assert!(
-            (on_mesh + f).length() <= 1e-5 * f.length().max(1e-3),
-            "tick {k}: {on_mesh:?} + {f:?}"
+            (on_mesh + c).length() <= 1e-5 * c.length().max(1e-3),
+            "tick {k}: {on_mesh:?} + {c:?}"
         );
+        assert!(f.length() <= probe.settings().max_force, "tick {k}: {f:?}");
         if probe.coupled().count() > 0 {
             coupled_ticks += 1;
         }
@@ -230,9 +233,8 @@ fn probe_bad_input_gives_zero_force_and_an_error_and_the_next_tick_works() {
     assert!(f.length() > 0.0 && f.length() <= 0.05 + 1e-6);
     // Configuration errors.
     let bad = |s: ProbeSettings, m: &mut Sheet| m.new_probe::<8>(s).err();
-    assert_eq!(
-        bad(settings(1.0e9), &mut m),
-        Some(Error::OutOfRange(Param::Stiffness))
+    assert!(
+        matches!(bad(settings(1.0e9), &mut m), Some(Error::CouplingTooStiff { ceiling }) if ceiling > 0.0 && ceiling < 1.0e9)
     );
     assert_eq!(
         bad(
@@ -313,7 +315,11 @@ fn probe_over_stiff_coupling_is_refused_and_the_bound_is_real() {
         });
         assert_eq!(probe.is_ok(), accepted, "{k} of the bound");
         if !accepted {
-            assert_eq!(probe.err(), Some(Error::OutOfRange(Param::Stiffness)));
+            // The refusal names the ceiling: the share of the bound.
+            let Err(Error::CouplingTooStiff { ceiling }) = probe else {
+                panic!("{k} of the bound: not refused by its ceiling");
+            };
+            assert!((ceiling / (share * k_max) - 1.0).abs() < 1e-5, "{ceiling}");
         }
     }
     // The bound is real: the coupling is a spring from the node to a kinematic point, here a
@@ -408,7 +414,8 @@ fn probe_multirate_fast_ticks_follow_the_tool_between_mesh_steps() {
                 )
                 .unwrap();
             let on_mesh = probe.mesh_forces().fold(Vec3::ZERO, |a, (_, f)| a + f);
-            assert!((on_mesh + f).length() <= 1e-5 * f.length().max(1e-3));
+            let c = probe.coupling_force();
+            assert!((on_mesh + c).length() <= 1e-5 * c.length().max(1e-3));
             if f != last {
                 changed += 1;
             }
@@ -478,7 +485,9 @@ fn probe_never_touches_the_users_loads_and_the_mesh_feels_minus_the_device_force
                 ),
             radius: 0.005,
         };
-        let device = probe.tick(&mesh, &state, tool).unwrap();
+        probe.tick(&mesh, &state, tool).unwrap();
+        // The mesh feels the coupling, the device that and the port's damper to the ground.
+        let device = probe.coupling_force();
         PositionVerlet
             .step(&mesh, &(&loads, &probe), &mut state, DT)
             .unwrap();
@@ -583,9 +592,10 @@ fn probe_default_settings_are_usable() {
     let (mut block, _) = springmesh_host_tests::pinned_block(&springmesh::Material::LIVER, 0.005);
     assert!(block.new_probe::<4>(ProbeSettings::default()).is_ok());
     let mut m = sheet();
-    assert_eq!(
-        m.new_probe::<4>(ProbeSettings::default()).err(),
-        Some(Error::OutOfRange(Param::Stiffness))
+    let refused = m.new_probe::<4>(ProbeSettings::default()).err();
+    assert!(
+        matches!(refused, Some(Error::StepTooLong { longest }) if longest < 1.0e-3),
+        "{refused:?}"
     );
     let s = ProbeSettings::new(200.0, 0.1, 2.0, 0.05, 1.0e-4);
     assert_eq!((s.stiffness, s.dt, s.device_dt), (200.0, 1.0e-4, 1.0e-4));

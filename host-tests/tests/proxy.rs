@@ -232,7 +232,9 @@ fn proxy_forces_balance_and_bad_tools_are_refused() {
     );
     assert_eq!(
         small.surface_tick(&lobe.mesh, &boundary, &state, inside),
-        Err(Error::CapacityExceeded(springmesh::Capacity::Loads))
+        Err(Error::ProbeTooSmall {
+            needed: boundary.widest_patch() as u16
+        })
     );
     assert_eq!(small.force(), Vec3::ZERO);
     assert_eq!(small.mesh_forces().count(), 0);
