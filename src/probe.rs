@@ -384,7 +384,8 @@ impl<const G: usize> Probe<G> {
     }
 
     /// True when the last tick found more nodes in contact than the `G` it can hold (the rest
-    /// were ignored).
+    /// were ignored): in node contact, nodes inside the tool; in surface contact, the nodes
+    /// within a [`reach`](crate::contact::ProxySettings::reach) that `G` cannot hold.
     pub fn saturated(&self) -> bool {
         self.saturated
     }
@@ -524,7 +525,10 @@ impl<const G: usize> Probe<G> {
                 self.carrying = false;
                 match self.proxy_settings.reach {
                     0.0 => proxy::patch(boundary, &c, &mut self.coupled),
-                    reach => proxy::wide_patch(boundary, x, &c, reach, &mut self.coupled),
+                    reach => {
+                        self.saturated =
+                            proxy::wide_patch(boundary, x, &c, reach, &mut self.coupled);
+                    }
                 }
             }
             None if self.last != Vec3::ZERO => self.carrying = true,

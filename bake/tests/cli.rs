@@ -57,15 +57,31 @@ fn cli_bake_refuses_an_unknown_material_by_listing_the_presets_and_writes_nothin
     assert!(!out.exists());
 }
 
-/// Every node pinned: a rigid mesh, baked without a panic (its step is not timed).
+/// Every node pinned: nothing would move, refused in one line with nothing written (issue
+/// 33; it was baked, with a "1000000.0 us" safe step).
 #[test]
-fn cli_bake_of_a_mesh_pinned_everywhere_does_not_panic() {
+fn safety_bake_refuses_a_mesh_pinned_everywhere() {
     let out = out_file("pinned");
     let (code, stdout, stderr) = bake_lobe(&["--material", "liver", "--pin-z-below", "1"], &out);
-    assert_eq!(code, 0, "{stderr}");
-    assert!(stdout.contains("139 pinned"), "{stdout}");
-    assert!(out.exists());
+    assert_eq!(code, 1, "{stdout}");
+    assert!(
+        stderr.contains("every one of the 139 nodes is pinned"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(!out.exists());
     assert!(!out.with_extension("rs.part").exists());
+}
+
+/// No node pinned: baked, with a warning that the body is free.
+#[test]
+fn safety_bake_warns_of_a_mesh_with_no_pin() {
+    let out = out_file("free");
+    let (code, stdout, stderr) = bake_lobe(&["--material", "liver"], &out);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains(" 0 pinned"), "{stdout}");
+    assert!(stderr.contains("warning: no node is pinned"), "{stderr}");
+    assert!(out.exists());
     let _ = std::fs::remove_file(&out);
 }
 

@@ -401,3 +401,137 @@ fn safety_colgate_margin_separates_stable_from_unstable_devices() {
     }
     assert!(wrong.is_empty() && stable > 10 && unstable > 10);
 }
+
+/// Every refusal names its limit (issue 33, item 11): a step the mesh cannot take, a coupling
+/// over the ceiling, a probe smaller than the widest patch; and the ceiling is the mesh's,
+/// whichever state is lent.
+#[test]
+fn safety_refusals_name_their_limits() {
+    use springmesh::Error;
+    let lobe = Lobe::new();
+    let settled = lobe.settled.clone();
+    // The ceiling at rest and settled: the same.
+    let (mut rest, mut moved) = (lobe.at_rest(), settled.clone());
+    let s = lobe.settings;
+    let at_rest = stability::max_coupling_stiffness(&lobe.mesh, &mut rest, s.dt, s.damping);
+    let at_settled = stability::max_coupling_stiffness(&lobe.mesh, &mut moved, s.dt, s.damping);
+    println!(
+        "refusals: coupling ceiling {at_rest} N/m at rest, {at_settled} N/m lent a settled state"
+    );
+    assert_eq!(at_rest, at_settled);
+    // Too stiff: the refusal names the ceiling, which is accepted.
+    let mut probe: Box<springmesh::Probe<24>> = Box::default();
+    let stiff = springmesh::ProbeSettings {
+        stiffness: 3.0 * at_rest,
+        ..s
+    };
+    let Err(Error::CouplingTooStiff { ceiling }) = probe.configure(stiff, &lobe.mesh, &mut rest)
+    else {
+        panic!("not refused by its ceiling");
+    };
+    println!(
+        "refusals: {} N/m refused, ceiling {ceiling} N/m",
+        stiff.stiffness
+    );
+    assert_eq!(ceiling, stability::COUPLING_SHARE * at_rest);
+    let at = springmesh::ProbeSettings {
+        stiffness: ceiling,
+        ..s
+    };
+    assert!(probe.configure(at, &lobe.mesh, &mut rest).is_ok());
+    // A step too long for any coupling: the refusal names the longest step that takes this
+    // one, at which it is accepted.
+    let long = springmesh::ProbeSettings {
+        dt: 4.0e-3,
+        device_dt: 4.0e-3,
+        ..s
+    };
+    let Err(Error::StepTooLong { longest }) = probe.configure(long, &lobe.mesh, &mut rest) else {
+        panic!("not refused by its step");
+    };
+    println!(
+        "refusals: a {} s step refused, longest {longest} s",
+        long.dt
+    );
+    assert!(longest > 0.0 && longest < long.dt);
+    for (fraction, accepted) in [(0.999, true), (1.01, false)] {
+        let dt = fraction * longest;
+        let t = springmesh::ProbeSettings {
+            dt,
+            device_dt: dt,
+            ..s
+        };
+        assert_eq!(
+            probe.configure(t, &lobe.mesh, &mut rest).is_ok(),
+            accepted,
+            "{dt} s"
+        );
+    }
+    // A probe smaller than the widest patch: the refusal names the slots it needs, and a
+    // probe of that many is taken.
+    let boundary = lobe.boundary();
+    let needed = boundary.widest_patch();
+    let mut small: Box<springmesh::Probe<12>> = Box::default();
+    small.configure(s, &lobe.mesh, &mut rest).unwrap();
+    let tool = springmesh::Tool::new(Vec3::new(0.0, 0.0, 0.03), 0.004);
+    assert_eq!(
+        small.surface_tick(&lobe.mesh, &boundary, &settled, tool),
+        Err(Error::ProbeTooSmall {
+            needed: needed as u16
+        })
+    );
+    let mut fits: Box<springmesh::Probe<18>> = Box::default();
+    assert_eq!(needed, 18);
+    fits.configure(s, &lobe.mesh, &mut rest).unwrap();
+    assert!(fits
+        .surface_tick(&lobe.mesh, &boundary, &settled, tool)
+        .is_ok());
+    // Their words name the limit and its unit.
+    let words = Error::CouplingTooStiff { ceiling: 60.5 }.to_string();
+    assert!(words.contains("60.5 N/m"), "{words}");
+    let words = Error::StepTooLong { longest: 0.00025 }.to_string();
+    assert!(words.contains("0.00025 s"), "{words}");
+    let words = Error::ProbeTooSmall { needed: 18 }.to_string();
+    assert!(words.contains("18 slots"), "{words}");
+}
+
+/// A reach whose patch `G` cannot hold is reported each tick (issue 33, item 9): under a
+/// 5 mm reach the coarse lobe's patch is wider than a `Probe<24>`.
+#[test]
+fn safety_a_reach_cut_at_g_is_reported() {
+    use springmesh::contact::ProxySettings;
+    use springmesh_host_tests::surface::{N, RADIUS};
+    let reach = ProxySettings {
+        reach: 0.005,
+        ..ProxySettings::DEFAULT
+    };
+    let mut wide: Lobe<N, 1024> = Lobe::of(Lobe::new().mesh, springmesh_host_tests::haptic::DT);
+    wide.proxy = reach;
+    let mut narrow = Lobe::new();
+    narrow.proxy = reach;
+    let boundary = narrow.boundary();
+    let (top, _) = narrow
+        .height(narrow.settled.positions(), (0.0, 0.0))
+        .unwrap();
+    let pressed = springmesh::Tool::new(
+        Vec3::new(0.0, 0.0, (top + RADIUS as f64 - 2e-3) as f32),
+        RADIUS,
+    );
+    let mut all = wide.probe();
+    let mut cut = narrow.probe();
+    let mut counts = Vec::new();
+    for k in 0..20 {
+        all.surface_tick(&wide.mesh, &boundary, &wide.settled, pressed)
+            .unwrap();
+        cut.surface_tick(&narrow.mesh, &boundary, &narrow.settled, pressed)
+            .unwrap();
+        assert!(!all.saturated(), "tick {k}");
+        assert!(cut.saturated(), "tick {k}: not reported");
+        counts.push((all.coupled().count(), cut.coupled().count()));
+    }
+    println!(
+        "reach 5 mm: the patch takes {} nodes, a Probe<24> {} and says so each tick",
+        counts[0].0, counts[0].1
+    );
+    assert!(counts.iter().all(|&(a, c)| a > 24 && c == 24));
+}

@@ -86,7 +86,8 @@ pub struct ProxySettings {
     /// The reaction's reach (m). 0, the default, for the mesh's own patch: the contact
     /// triangle's corners and their neighbours ([`NEIGHBOUR_SHARE`]). Above 0, every surface
     /// node within the wider of `reach` and [`PATCH`] longest edges, walked ring by ring,
-    /// up to the probe's `G` nodes: a reach in metres makes the feel the tissue's rather than
+    /// up to the probe's `G` nodes (a patch cut at `G` is reported each tick by
+    /// [`Probe::saturated`](crate::Probe::saturated)): a reach in metres makes the feel the tissue's rather than
     /// the mesh's, and the coarse and the 840-node lobe agree under the same one
     /// (docs/haptics.md).
     pub reach: f32,
@@ -620,7 +621,8 @@ fn neighbours(boundary: &Boundary<'_>, t: u16, v: u16, mut visit: impl FnMut(u16
 /// [`patch`] under a [`reach`](ProxySettings::reach) (m) > 0: every surface node within
 /// the wider of `reach` and the mesh's own radius of the contact point, walked from the
 /// corners ring by ring, each node's neighbours around it, up to `G` nodes and
-/// `G MAX_VALENCE` triangles. A neighbour of ring `r` is in ring `r - 1`, `r` or `r + 1`, so
+/// `G MAX_VALENCE` triangles; true when a node within the reach found no room among the `G`
+/// (the patch is cut). A neighbour of ring `r` is in ring `r - 1`, `r` or `r + 1`, so
 /// it is looked for among the entries from ring `r - 1` on. Out of line, so that the chip's
 /// loop, at the mesh's own radius, does not carry it.
 #[inline(never)]
@@ -630,11 +632,12 @@ pub(crate) fn wide_patch<const G: usize>(
     c: &Contact,
     reach: f32,
     out: &mut heapless::Vec<(u16, Vec3, Vec3), G>,
-) {
+) -> bool {
     out.clear();
     let Some(corners) = boundary.corners(c.triangle, x) else {
-        return;
+        return false;
     };
+    let mut cut = false;
     let rho2 = own_reach2(corners).max(reach * reach);
     // Each node gathered, with a surface triangle it is a corner of, for the walk on.
     let mut through: heapless::Vec<u16, G> = heapless::Vec::new();
@@ -642,18 +645,21 @@ pub(crate) fn wide_patch<const G: usize>(
                t: u16,
                from: usize,
                out: &mut heapless::Vec<(u16, Vec3, Vec3), G>,
-               through: &mut heapless::Vec<u16, G>| {
+               through: &mut heapless::Vec<u16, G>,
+               cut: &mut bool| {
         if out.get(from..).is_some_and(|o| o.iter().any(|o| o.0 == i)) {
             return;
         }
         if let Some(w) = x.get(i as usize).and_then(|p| share(*p, c.point, rho2)) {
             if out.push((i, Vec3::new(w, 0.0, 0.0), Vec3::ZERO)).is_ok() {
                 let _ = through.push(t);
+            } else {
+                *cut = true;
             }
         }
     };
     for &v in &c.corners {
-        add(v, c.triangle, 0, out, &mut through);
+        add(v, c.triangle, 0, out, &mut through, &mut cut);
     }
     let tris = boundary.triangles();
     let (mut from, mut ring, mut next) = (0, 0, out.len());
@@ -667,12 +673,13 @@ pub(crate) fn wide_patch<const G: usize>(
         around(boundary, t, v, |u| {
             if let Some(tri) = tris.get(u as usize) {
                 if let Some(j) = corner(*tri, v) {
-                    add(tri[(j + 1) % 3], u, from, out, &mut through);
+                    add(tri[(j + 1) % 3], u, from, out, &mut through, &mut cut);
                 }
             }
         });
     }
     normalise(out);
+    cut
 }
 
 /// The square (m^2) of the mesh's own reach at a contact triangle of corners `c`: [`PATCH`]

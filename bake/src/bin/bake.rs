@@ -246,6 +246,18 @@ fn bake_it() {
         bake::build(&mesh, &material, &pins).unwrap_or_else(|e| fail(format!("build failed: {e}")));
     let model = bake::build(&reordered, &material, &pins)
         .unwrap_or_else(|e| fail(format!("build failed: {e}")));
+    let pinned = (0..model.node_count() as u16)
+        .filter(|&i| model.is_pinned(i))
+        .count();
+    if pinned == model.node_count() {
+        fail(format!(
+            "every one of the {pinned} nodes is pinned ({}): nothing would move; pin a part of the body",
+            pinned_rule(&pins, &args.pin_group)
+        ));
+    }
+    if pinned == 0 {
+        eprintln!("bake: warning: no node is pinned: the body is free, and a probe pushes it away; pin with --pin-x-below, --pin-y-below, --pin-z-below or --pin-group");
+    }
     let provenance = format!(
         "Baked by `cargo run -q --release -p springmesh-bake -- {}`: do not edit.\nSource: {source}; {} nodes, {} tetrahedra ({} reoriented on import), {}.\nMaterial: {material:?}; nodes with {} pinned.",
         raw.join(" "),
@@ -270,9 +282,7 @@ fn bake_it() {
         model.node_count(),
         model.spring_count(),
         model.tetrahedra().len(),
-        (0..model.node_count() as u16)
-            .filter(|&i| model.is_pinned(i))
-            .count(),
+        pinned,
         mesh.reoriented.len()
     );
     println!(
