@@ -279,16 +279,19 @@ impl Port {
         let reserve = spread * moved + unseen;
         let predicted = self.energy - in_flight.dot(dx) - reserve;
         let lag = tick * (0.5 + d as f32);
-        // The damper acts along the coupling, where its spring is: a tool drawn along the
-        // surface is not dragged.
-        let pull = coupling.length();
-        let axis = if pull > 0.0 {
-            coupling * (1.0 / pull)
+        // The damper acts along the force the device felt last, the coupling's direction,
+        // where its spring is: a tool drawn along the surface is not dragged, and on the tick
+        // of first contact, which also searches the surface, it does not act.
+        let last = self.sent[0];
+        let felt = last.length();
+        let axis = if felt > 0.0 {
+            last * (1.0 / felt)
         } else {
             Vec3::ZERO
         };
         let along = axis.dot(dx);
         let speed = along.abs();
+        let pull = coupling.length();
         let mut gain = 0.0;
         if self.settings.controller == Controller::On && speed > MIN_MOTION && drift.dot(dx) > 0.0 {
             // The damping the sampled, late coupling lacks to be stable on the device
@@ -325,7 +328,6 @@ impl Port {
             coupling
         } else {
             // Within the slew of the last output, as the coupling is of its own.
-            let last = self.sent[0];
             limit(last + clamp(coupling + brake - last, max_slew), max_force)
         };
         self.brake = out - coupling;

@@ -188,6 +188,9 @@ pub struct Probe<const G: usize> {
     /// must start as zero bits (`.bss`).
     anchor: Anchor,
     anchored: bool,
+    /// The tool entered the surface and has not come back out of it: a contact lost is found
+    /// again from inside.
+    inside: bool,
     /// The device port: the passivity observer and controller ([`Probe::set_port`]).
     port: Port,
 }
@@ -223,6 +226,7 @@ impl<const G: usize> Probe<G> {
             contact: None,
             anchor: Anchor::NONE,
             anchored: false,
+            inside: false,
             port: Port::new(PortSettings::DEFAULT),
         }
     }
@@ -297,6 +301,7 @@ impl<const G: usize> Probe<G> {
             contact,
             anchor,
             anchored,
+            inside,
             port,
         } = self;
         *own = settings;
@@ -310,6 +315,7 @@ impl<const G: usize> Probe<G> {
         *contact = None;
         *anchor = Anchor::NONE;
         *anchored = false;
+        *inside = false;
         *port = Port::new(port.settings());
         Ok(())
     }
@@ -451,9 +457,10 @@ impl<const G: usize> Probe<G> {
     /// surface while the tool is inside, wherever the nodes are. Out of contact the boundary
     /// is scanned (`O(B)`); in contact a walk of at most
     /// [`MAX_WALK`](crate::contact::proxy::MAX_WALK) steps follows the tool. A tool that
-    /// starts inside the tissue does not touch it. In grasp mode, as `tick`.
-    /// Errors as `tick`'s, and `CapacityExceeded(Loads)` for a probe of fewer than 3 slots
-    /// or fewer than the boundary's [`widest_patch`](Boundary::widest_patch).
+    /// starts inside the tissue does not touch it; one that entered and lost the surface
+    /// inside finds it again. In grasp mode, as `tick`. Errors as `tick`'s, and
+    /// [`Error::ProbeTooSmall`] for a probe of fewer than 3 slots or fewer than the
+    /// boundary's [`widest_patch`](Boundary::widest_patch).
     ///
     /// ```
     /// use springmesh::contact::{BoundaryBuffer, ProxySettings};
@@ -514,8 +521,15 @@ impl<const G: usize> Probe<G> {
         let (p, r, how) = (tool.position, tool.radius, &self.proxy_settings);
         self.contact = match self.contact {
             Some(c) => proxy::track(boundary, x, c.triangle, p, r, how),
-            None => proxy::find(boundary, x, p, r, how),
+            None => match proxy::find(boundary, x, (p, r), self.inside, how) {
+                Ok(c) => Some(c),
+                Err(miss) => {
+                    self.inside &= miss == proxy::Miss::Inside;
+                    None
+                }
+            },
         };
+        self.inside |= self.contact.is_some();
         self.saturated = false;
         if self.contact.is_none() {
             self.anchored = false;
@@ -627,6 +641,7 @@ impl<const G: usize> Probe<G> {
         self.last_tool = None;
         self.contact = None;
         self.anchored = false;
+        self.inside = false;
         self.port.interrupt();
     }
 

@@ -98,6 +98,22 @@ impl<const M: usize, const G: usize> Lobe<M, G> {
         }
     }
 
+    /// Brings the settled state to rest: `seconds` (s) more of steps, each velocity taken down
+    /// by 0.2% a step (a lobe that hangs far, as the 840-node one does, 73 mm at its tip,
+    /// still swings after the 3 s of `of`). The kinetic energy left (J).
+    pub fn come_to_rest(&mut self, seconds: f32) -> f32 {
+        for _ in 0..(seconds / self.dt).round() as usize {
+            PositionVerlet
+                .step(&self.mesh, &self.loads, &mut self.settled, self.dt)
+                .unwrap();
+            for i in 0..self.settled.node_count() as u16 {
+                let v = self.settled.velocities()[i as usize];
+                self.settled.set_velocity(i, v * 0.998).unwrap();
+            }
+        }
+        self.settled.kinetic_energy(&self.mesh)
+    }
+
     /// A state of the mesh at rest, where its probe's coupling was chosen: the scratch that
     /// `Probe::configure` checks the coupling against.
     pub fn at_rest(&self) -> Box<State<M>> {
@@ -165,6 +181,9 @@ pub struct Sample {
     pub bottom: f64,
     /// The device force (N).
     pub force: Vec3,
+    /// On a tick with no force, whether some tetrahedron of the mesh is inverted (no
+    /// surface is left to keep there); false on the others.
+    pub inverted: bool,
 }
 
 /// A straight-down press at `(x, y)` from `start` (m, the tool's bottom) to `end` at `speed`
@@ -176,6 +195,18 @@ pub fn press<const M: usize, const G: usize>(
     end: f64,
     speed: f64,
 ) -> Vec<Sample> {
+    press_with(lobe, at, start, end, speed, RADIUS)
+}
+
+/// [`press`] with a tool of `radius` (m).
+pub fn press_with<const M: usize, const G: usize>(
+    lobe: &Lobe<M, G>,
+    at: (f64, f64),
+    start: f64,
+    end: f64,
+    speed: f64,
+    radius: f32,
+) -> Vec<Sample> {
     let mut state = lobe.settled.clone();
     let mut probe = lobe.probe();
     let boundary = lobe.boundary();
@@ -185,8 +216,8 @@ pub fn press<const M: usize, const G: usize>(
     for k in 0..=ticks {
         let bottom = start - (k as f64) * speed * dt as f64;
         let tool = Tool::new(
-            Vec3::new(at.0 as f32, at.1 as f32, (bottom + RADIUS as f64) as f32),
-            RADIUS,
+            Vec3::new(at.0 as f32, at.1 as f32, (bottom + radius as f64) as f32),
+            radius,
         );
         let force = probe
             .surface_tick(&lobe.mesh, &boundary, &state, tool)
@@ -194,9 +225,22 @@ pub fn press<const M: usize, const G: usize>(
         PositionVerlet
             .step(&lobe.mesh, &(&lobe.loads, &*probe), &mut state, dt)
             .expect("step");
-        out.push(Sample { bottom, force });
+        let inverted = force == Vec3::ZERO && inverted(&lobe.mesh, state.positions());
+        out.push(Sample {
+            bottom,
+            force,
+            inverted,
+        });
     }
     out
+}
+
+/// Whether some tetrahedron of `mesh` has turned inside out at positions `x` (m).
+pub fn inverted(mesh: &Mesh<'_>, x: &[Vec3]) -> bool {
+    mesh.tetrahedra().iter().any(|t| {
+        let [a, b, c, d] = t.nodes().map(|i| x[i as usize]);
+        (b - a).cross(c - a).dot(d - a) <= 0.0
+    })
 }
 
 /// The distance (m) from `p` to the nearest point of the surface with the nodes at

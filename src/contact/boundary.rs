@@ -90,7 +90,7 @@ impl<'a> Boundary<'a> {
                 return Err(Error::DegenerateTriangle);
             }
             volume += a.dot(b.cross(c));
-            for (e, &u) in across.iter().enumerate() {
+            for (&u, (i, j)) in across.iter().zip(edges(*tri)) {
                 if u == NO_NEIGHBOUR {
                     if solid {
                         return Err(Error::OpenBoundary);
@@ -98,9 +98,9 @@ impl<'a> Boundary<'a> {
                     continue;
                 }
                 let other = triangles.get(u as usize).ok_or(Error::IndexOutOfRange)?;
-                let (i, j) = (tri[e], tri[(e + 1) % 3]);
-                let back = (0..3).find(|&f| other[f] == j && other[(f + 1) % 3] == i);
-                match back.and_then(|f| neighbours.get(u as usize).map(|n| n[f])) {
+                let back = edges(*other).iter().position(|&(p, q)| p == j && q == i);
+                match back.and_then(|f| neighbours.get(u as usize).and_then(|n| n.get(f).copied()))
+                {
                     Some(v) if v as usize == t => {}
                     Some(NO_NEIGHBOUR) if solid => return Err(Error::OpenBoundary),
                     _ => return Err(Error::MisorientedBoundary),
@@ -233,11 +233,9 @@ impl<const B: usize> BoundaryBuffer<B> {
         let tris = &self.triangles;
         for (t, across) in self.neighbours.iter_mut().enumerate() {
             let tri = tris[t];
-            for (e, slot) in across.iter_mut().enumerate() {
-                let (i, j) = (tri[e], tri[(e + 1) % 3]);
+            for (slot, (i, j)) in across.iter_mut().zip(edges(tri)) {
                 for (u, other) in tris.iter().enumerate() {
-                    for f in 0..3 {
-                        let (p, q) = (other[f], other[(f + 1) % 3]);
+                    for (p, q) in edges(*other) {
                         if u != t && p == i && q == j {
                             return Err(Error::MisorientedBoundary);
                         }
@@ -302,3 +300,9 @@ crate::summary::summary!("BoundaryBuffer", impl[const B: usize] BoundaryBuffer<B
     triangles: b.triangles.len(),
     capacity: B,
 });
+
+/// A triangle's edges, each from a corner to the next: constant indices, so that nothing here
+/// can index out of bounds.
+fn edges(tri: [u16; 3]) -> [(u16, u16); 3] {
+    [(tri[0], tri[1]), (tri[1], tri[2]), (tri[2], tri[0])]
+}

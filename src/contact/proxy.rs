@@ -402,51 +402,77 @@ fn vertex_normal(boundary: &Boundary<'_>, x: &[Vec3], t: u16, v: u16) -> Vec3 {
 }
 
 /// The contact at the closest point `w` of triangle `t` to the tool (centre `p`, radius `r`,
-/// m), with the triangle's own normal, or `None` when the sphere does not reach the surface
-/// there (a centre behind the face reaches past it by r and its distance).
+/// m), lying on `region` of it; its depth is 0 or less when the sphere does not reach the
+/// surface there (a centre behind the surface reaches past it by r and its distance). Its
+/// normal is `shaded` where given, the face's own else.
+///
+/// Behind or in front is told by the closest feature's pseudo-normal (Baerentzen & Aanaes
+/// 2005): the face's normal on the face, the sum of its two faces' across an edge, the
+/// area-weighted sum around a vertex (the shaded normal there, whose weights are the
+/// vertex's alone). A face's own normal tells it wrongly past an edge or a vertex where the
+/// surface folds, as it does around a tool pressed deep: a centre behind the tissue then
+/// read as in front and out of reach, and the contact was lost 6 to 9 mm in. `Region::Face`
+/// for first contact, from outside, where the surface has not folded: the face's.
 fn contact(
     boundary: &Boundary<'_>,
     x: &[Vec3],
-    t: u16,
-    w: [f32; 3],
-    p: Vec3,
-    r: f32,
+    (t, w, region): (u16, [f32; 3], Region),
+    (p, r): (Vec3, f32),
+    shaded: Option<Vec3>,
 ) -> Option<Contact> {
     let corners = boundary.corners(t, x)?;
+    let tri = *boundary.triangles().get(t as usize)?;
     let point = at(corners, w);
     let face = unit(area(corners));
+    let pseudo = match region {
+        Region::Face => face,
+        Region::Edge(e) => {
+            let across = boundary
+                .neighbours()
+                .get(t as usize)
+                .and_then(|n| n.get(e))
+                .and_then(|&u| boundary.corners(u, x));
+            face + across.map_or(Vec3::ZERO, |c| unit(area(c)))
+        }
+        Region::Vertex(k) => shaded.unwrap_or_else(|| vertex_normal(boundary, x, t, tri[k.min(2)])),
+    };
     let d = p - point;
     let gap = d.length();
-    // Outside the surface the sphere reaches it when it is nearer than r; behind the face,
-    // it reaches past it by r plus the distance.
-    let depth = if d.dot(face) >= 0.0 { r - gap } else { r + gap };
-    if depth.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
-        return None;
-    }
+    // Outside the surface the sphere reaches it when it is nearer than r; behind it, it
+    // reaches past it by r plus the distance.
+    let depth = if d.dot(pseudo) >= 0.0 {
+        r - gap
+    } else {
+        r + gap
+    };
     Some(Contact {
         triangle: t,
-        corners: *boundary.triangles().get(t as usize)?,
+        corners: tri,
         weights: w,
         point,
-        normal: face,
+        normal: shaded.unwrap_or(face),
         depth,
     })
 }
 
-/// `c` with its normal shaded when `settings` say so: the vertex normals of its corners,
-/// interpolated by its weights (the face's own where they cancel).
-fn shade(boundary: &Boundary<'_>, x: &[Vec3], c: Contact, settings: &ProxySettings) -> Contact {
+/// The shaded normal at weights `w` of triangle `t` when `settings` shade: the vertex
+/// normals of its corners interpolated by the weights; `None` where they cancel or the
+/// settings are faceted.
+fn shading(
+    boundary: &Boundary<'_>,
+    x: &[Vec3],
+    t: u16,
+    w: [f32; 3],
+    settings: &ProxySettings,
+) -> Option<Vec3> {
     if settings.faceted {
-        return c;
+        return None;
     }
-    let shaded = (0..3).fold(Vec3::ZERO, |s, k| {
-        s + vertex_normal(boundary, x, c.triangle, c.corners[k]) * c.weights[k]
-    });
-    let n = unit(shaded);
-    Contact {
-        normal: if n == Vec3::ZERO { c.normal } else { n },
-        ..c
-    }
+    let tri = *boundary.triangles().get(t as usize)?;
+    let n = unit((0..3).fold(Vec3::ZERO, |s, k| {
+        s + vertex_normal(boundary, x, t, tri[k]) * w[k]
+    }));
+    (n != Vec3::ZERO).then_some(n)
 }
 
 /// First contact: from the triangle whose first corner is nearest the tool centre `p` (one
@@ -454,13 +480,17 @@ fn shade(boundary: &Boundary<'_>, x: &[Vec3], c: Contact, settings: &ProxySettin
 /// the sphere (radius `r`) reaches the surface there from outside. The walk finds the
 /// nearest point of the surface around that corner, which is the surface's nearest point
 /// wherever the tool is nearer one side of the tissue than the other.
+///
+/// From inside too when `inside`: a tool that entered the surface and lost it without
+/// coming out (the surface folded or turned inside out round it) finds it again, its force
+/// coming back within the slew. A tool that starts inside is not pushed out.
 pub(crate) fn find(
     boundary: &Boundary<'_>,
     x: &[Vec3],
-    p: Vec3,
-    r: f32,
+    (p, r): (Vec3, f32),
+    inside: bool,
     settings: &ProxySettings,
-) -> Option<Contact> {
+) -> Result<Contact, Miss> {
     let mut start: Option<(u16, f32)> = None;
     for (t, tri) in boundary.triangles().iter().enumerate() {
         let Some(a) = x.get(tri[0] as usize) else {
@@ -471,17 +501,36 @@ pub(crate) fn find(
             start = Some((t as u16, d2));
         }
     }
-    let (t, w) = walk(boundary, x, start?.0, p)?;
-    let c = contact(boundary, x, t, w, p, r)?;
+    let (t, w, _) = start
+        .and_then(|s| walk(boundary, x, s.0, p))
+        .ok_or(Miss::Clear)?;
+    let c = contact(boundary, x, (t, w, Region::Face), (p, r), None).ok_or(Miss::Clear)?;
     // Entering from outside: the centre in front of the surface.
-    if (p - c.point).dot(c.normal) < 0.0 {
-        return None;
+    let behind = (p - c.point).dot(c.normal) < 0.0;
+    if behind && !inside {
+        return Err(Miss::Inside);
     }
-    Some(shade(boundary, x, c, settings))
+    if !reaches(c.depth) {
+        return Err(if behind { Miss::Inside } else { Miss::Clear });
+    }
+    Ok(Contact {
+        normal: shading(boundary, x, t, w, settings).unwrap_or(c.normal),
+        ..c
+    })
+}
+
+/// Why [`find`] found no contact.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Miss {
+    /// The tool is in front of the surface, and the sphere does not reach it.
+    Clear,
+    /// The tool's centre is behind the surface: inside the tissue.
+    Inside,
 }
 
 /// Contact kept: from triangle `from`, the walk to the surface point nearest the tool centre
-/// `p`; `None` when the sphere (radius `r`) no longer reaches it.
+/// `p`; `None` when the sphere (radius `r`) no longer reaches it, there nor along
+/// the force's normal.
 pub(crate) fn track(
     boundary: &Boundary<'_>,
     x: &[Vec3],
@@ -490,14 +539,29 @@ pub(crate) fn track(
     r: f32,
     settings: &ProxySettings,
 ) -> Option<Contact> {
-    let (t, w) = walk(boundary, x, from, p)?;
-    contact(boundary, x, t, w, p, r).map(|c| shade(boundary, x, c, settings))
+    let (t, w, region) = walk(boundary, x, from, p)?;
+    let shaded = shading(boundary, x, t, w, settings);
+    let c = contact(boundary, x, (t, w, region), (p, r), shaded)?;
+    // Kept while the force pushes: the sphere's reach along the normal the force follows
+    // may exceed its reach to the nearest point where the surface folds round the tool.
+    let depth = c.depth.max(r - (p - c.point).dot(c.normal));
+    reaches(depth).then_some(Contact { depth, ..c })
+}
+
+/// Whether a sphere that reaches `depth` (m) past the surface touches it: above 0, not NaN.
+fn reaches(depth: f32) -> bool {
+    depth.partial_cmp(&0.0) == Some(core::cmp::Ordering::Greater)
 }
 
 /// From triangle `from`, the descent to the surface point nearest `p`: across the edge or
 /// round the vertex the nearest point lies on, while that brings it nearer, at most
 /// [`MAX_WALK`] steps. The triangle and the point's weights in it.
-fn walk(boundary: &Boundary<'_>, x: &[Vec3], from: u16, p: Vec3) -> Option<(u16, [f32; 3])> {
+fn walk(
+    boundary: &Boundary<'_>,
+    x: &[Vec3],
+    from: u16,
+    p: Vec3,
+) -> Option<(u16, [f32; 3], Region)> {
     let nearest = |t: u16| -> Option<([f32; 3], Region, f32)> {
         let c = boundary.corners(t, x)?;
         let (w, region) = closest(p, c);
@@ -539,7 +603,7 @@ fn walk(boundary: &Boundary<'_>, x: &[Vec3], from: u16, p: Vec3) -> Option<(u16,
             None => break,
         }
     }
-    Some((t, w))
+    Some((t, w, region))
 }
 
 /// The nodes that share the reaction to contact `c` and their shares, into `out` as
