@@ -55,7 +55,7 @@ pub const PATCH: f32 = 2.5;
 /// 0.115 N at a centroid, 4 mm in), which a user feels as soft spots. The patch, by default,
 /// is instead the blend, by the contact point's barycentric weights, of its triangle's
 /// corners' stencils: a corner and its neighbours on the surface, the corner weighted 1 and
-/// each neighbour this much, normalised. 4 mm in, the coarse lobe's top is then 0.64 to 1.20
+/// each neighbour this much, normalised. 4 mm in, the coarse lobe's top is then 0.65 to 1.20
 /// of its mean stiffness (`cargo test --release -p springmesh-host-tests --test proxy`).
 ///
 /// A stencil is the vertex's own, whichever triangle the contact is on, so the patch is
