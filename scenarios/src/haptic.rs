@@ -9,9 +9,10 @@
 //! is a fraction of the 168,000 cycles a millisecond at 168 MHz, where the sample's takes
 //! three milliseconds (the cycle table in docs/firmware.md).
 
-use springmesh::contact::Boundary;
+use springmesh::contact::{Boundary, ProxySettings};
 use springmesh::integrate::Refined;
 use springmesh::mesh::Mesh;
+use springmesh::port::PortSettings;
 use springmesh::{
     stability, Error, Integrator, Loads, PositionVerlet, Probe, ProbeSettings, State, Tool, Vec3,
 };
@@ -121,7 +122,10 @@ impl Haptic {
             dt: DT,
             device_dt: DT,
         };
-        self.probe = Probe::new();
+        // Set in place, not `Probe::new()` copied in: that is a whole probe on the stack
+        // (976 B at G = 24), most of a set-up frame over 1 KiB.
+        self.probe.set_proxy(ProxySettings::DEFAULT)?;
+        self.probe.set_port(PortSettings::DEFAULT)?;
         self.probe.configure(settings, mesh, &mut self.state)?;
         self.refined.lengths.prepare(mesh, &self.state)
     }

@@ -591,6 +591,9 @@ fn build<const N: usize, const S: usize, const T: usize>(
     model.transaction(|model| write(src, material, model))
 }
 
+// Out of line: its star of a node's neighbours is most of a kilobyte, which a caller that
+// inlined it would keep in its own frame (the STM32F405's main, 1,112 B).
+#[inline(never)]
 fn write<const N: usize, const S: usize, const T: usize>(
     src: &impl TetSource,
     material: &Material,
