@@ -5,10 +5,12 @@
 # read by examples/mps2-an386/frames.py. Fails when none is found.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-fixed=${TMPDIR:-/tmp}/springmesh-reports/target
+fixed=${TMPDIR:-/tmp}/springmesh-reports
 status=0
 n=0
-for elf in examples/*/target/thumbv*/release/* "$fixed"/thumbv*/release/*; do
+# mps-cores builds each core into a directory of its own (target/CPU/TARGET).
+for elf in examples/*/target/thumbv*/release/* examples/*/target/*/thumbv*/release/* \
+  "$fixed"/target/thumbv*/release/* "$fixed"/src/examples/*/target/*/thumbv*/release/*; do
   [ -f "$elf" ] || continue
   python3 -c "import sys; sys.exit(open(sys.argv[1], 'rb').read(4) != b'\x7fELF')" "$elf" || continue
   n=$((n + 1))

@@ -35,7 +35,7 @@ def frames(elf):
                 result[name] = max(result.get(name, 0), size)
             name, seen, size, movs = head.group(1), 0, 0, {}
             continue
-        ins = re.match(r"^\s+[0-9a-f]+:\s+(\S+)\s*(.*)$", line)
+        ins = re.match(r"^\s*[0-9a-f]+:\s+(\S+)\s*(.*)$", line)
         if not ins or name is None or seen >= 16:
             continue
         seen += 1
