@@ -176,10 +176,15 @@ fn safety_port_presses_holds_and_wanders_over_every_mass_delay_encoder_and_rate(
             }
         }
     }
-    println!(
-        "port safety: {runs} runs; hold swing at most {worst_swing:.2} of the coupling force; brake moving in at most {worst_brake:.2} of the coupling force; port energy at most {worst_floor:.2} of the floor; {} failures",
-        failures.len()
+    none_failed(
+        format!("port safety: {runs} runs; hold swing at most {worst_swing:.2} of the coupling force; brake moving in at most {worst_brake:.2} of the coupling force; port energy at most {worst_floor:.2} of the floor"),
+        &failures,
     );
+}
+
+/// Prints `summary` with the count of `failures` and the first 40 of them; fails on any.
+fn none_failed(summary: String, failures: &[String]) {
+    println!("{summary}; {} failures", failures.len());
     for f in failures.iter().take(40) {
         println!("  {f}");
     }
@@ -245,14 +250,10 @@ fn safety_port_a_device_let_go_of_comes_to_rest() {
             }
         }
     }
-    println!(
-        "let go: {runs} runs; the last second's kinetic energy at most {worst:.2e} of the first's; {} failures",
-        failures.len()
+    none_failed(
+        format!("let go: {runs} runs; the last second's kinetic energy at most {worst:.2e} of the first's"),
+        &failures,
     );
-    for f in failures.iter().take(40) {
-        println!("  {f}");
-    }
-    assert!(failures.is_empty());
 }
 
 /// A grip with no damping of its own does not grow with the controller on.
@@ -718,7 +719,7 @@ fn side_press(lobe: &Lobe, x: f32, z: f32, side: f32, radius: f32) -> (Vec<Vec3>
 }
 
 /// Side presses keep the surface (issue 33, item 10): no zero-force tick after first
-/// contact, and the force within the shading's bound of the face it presses.
+/// contact; the force's lean off the face it presses is printed.
 #[test]
 fn safety_proxy_side_presses_keep_the_surface() {
     let lobe = Lobe::new();
