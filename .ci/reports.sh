@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Reruns every report script (instruction counts by QEMU's plugin, flash and RAM, stack), writes
-# what they print into docs/ and examples/*/reports, and fails when that differs from what is
+# what they print into docs/ and firmware/*/reports, and fails when that differs from what is
 # committed: a figure that no longer matches its command. Run it to regenerate them too.
 #
 # The scripts run in a copy of the tracked files at one fixed path: cargo derives a path
@@ -19,17 +19,17 @@ PLUGIN=$(bash host-tests/tools/qemu-insn-count/build.sh "$fixed/plugin" | tail -
 export PLUGIN
 (
   cd "$fixed/src"
-  bash examples/mps2-an386/report.sh > /dev/null
-  bash examples/mps-cores/count.sh > /dev/null
-  bash examples/stm32f405/report.sh > /dev/null
-  bash examples/microbit/count.sh > /dev/null
+  bash firmware/mps2-an386/report.sh > /dev/null
+  bash firmware/mps-cores/count.sh > /dev/null
+  bash firmware/stm32f405/report.sh > /dev/null
+  bash firmware/microbit/count.sh > /dev/null
 )
-for f in docs/*.md examples/*/reports/*.md; do
+for f in docs/*.md firmware/*/reports/*.md; do
   cp "$fixed/src/$f" "$repo/$f"
 done
-if ! git diff --exit-code --stat -- docs examples/*/reports; then
-  git diff -- docs examples/*/reports | head -80
+if ! git diff --exit-code --stat -- docs firmware/*/reports; then
+  git diff -- docs firmware/*/reports | head -80
   echo "the reports above differ from what their scripts write now: commit them" >&2
   exit 1
 fi
-echo "every report in docs/ and examples/*/reports is what its script writes"
+echo "every report in docs/ and firmware/*/reports is what its script writes"

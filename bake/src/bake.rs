@@ -3,9 +3,10 @@
 //! copy and no other work.
 
 use crate::import::Imported;
+use springmesh::contact::Boundary;
 use springmesh::material::Elasticity;
 use springmesh::mesh::{TetMesh, TetSource};
-use springmesh::{Material, Model};
+use springmesh::{stability, Material, Model, PositionVerlet, State};
 use std::fmt::Write;
 
 /// Capacity of the host model the baker builds in (nodes, springs, tetrahedra).
@@ -105,6 +106,50 @@ fn f(x: f32) -> String {
     format!("f(0x{:08x})", x.to_bits())
 }
 
+/// The coupling damper (N s/m) [`fit`] takes the ceiling with: the haptic loop's.
+pub const COUPLING_DAMPING: f32 = 0.01;
+
+/// Whether a baked mesh runs at a haptic rate, stepped explicitly once a tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fit {
+    /// The tick (s): one over the rate.
+    pub step: f32,
+    /// The longest stable position Verlet step (s); `None` for a mesh with no free node.
+    pub safe_step: Option<f32>,
+    /// The stiffest probe coupling (N/m) stable at `step` with a damper of
+    /// [`COUPLING_DAMPING`] (`stability::max_coupling_stiffness`); 0 or less when none is.
+    pub ceiling: f32,
+    /// Nodes in the boundary's widest reaction patch: the least `G` of a `Probe<G>` that
+    /// touches the surface (`Boundary::widest_patch`).
+    pub widest_patch: usize,
+}
+
+impl Fit {
+    /// Whether the mesh steps stably at the rate and takes some coupling there.
+    pub fn runs(&self) -> bool {
+        self.safe_step.is_some_and(|h| h >= self.step) && self.ceiling > 0.0
+    }
+}
+
+/// How `m` fits a loop at `rate` (Hz, finite and above 0): its safe step, the coupling
+/// ceiling at that step, and the probe its surface needs.
+pub fn fit(m: &BakeModel, rate: f32) -> Result<Fit, springmesh::Error> {
+    let step = 1.0 / rate;
+    let safe_step = m.clone().safe_step(&PositionVerlet);
+    let mesh = m.mesh();
+    let mut scratch: Box<State<8192>> = Box::default();
+    scratch.reset(&mesh)?;
+    let ceiling = stability::max_coupling_stiffness(&mesh, &mut scratch, step, COUPLING_DAMPING);
+    let (triangles, neighbours) = boundary(m)?;
+    let widest_patch = Boundary::new(&triangles, &neighbours, &mesh)?.widest_patch();
+    Ok(Fit {
+        step,
+        safe_step,
+        ceiling,
+        widest_patch,
+    })
+}
+
 /// Table sizes (bytes) in flash: positions, masses, inverse masses, springs, tetrahedra,
 /// boundary (12 bytes a triangle: its corners and its neighbours; 0 if it does not close).
 pub fn table_bytes(m: &BakeModel) -> [usize; 6] {
@@ -147,7 +192,7 @@ pub fn source(m: &BakeModel, provenance: &str) -> Result<String, springmesh::Err
     }
     let _ = writeln!(
         s,
-        "// Floats are written as their bits, so the tables are exactly what the baker computed."
+        "// Floats are written as their bits, so the tables are exactly what the baker computed.\n// A firmware may use only some tables (the boundary only for surface contact): those it\n// need not use allow dead code, so that the module also works through `include!`."
     );
     let _ = writeln!(
         s,
@@ -160,22 +205,22 @@ pub fn source(m: &BakeModel, provenance: &str) -> Result<String, springmesh::Err
     );
     let _ = writeln!(
         s,
-        "/// Nodes of the baked mesh.\npub const NODES: usize = {};",
+        "/// Nodes of the baked mesh.\n#[allow(dead_code)]\npub const NODES: usize = {};",
         m.node_count()
     );
     let _ = writeln!(
         s,
-        "/// Springs of the baked mesh.\npub const SPRINGS: usize = {};",
+        "/// Springs of the baked mesh.\n#[allow(dead_code)]\npub const SPRINGS: usize = {};",
         m.spring_count()
     );
     let _ = writeln!(
         s,
-        "/// Tetrahedra of the baked mesh.\npub const TETRAHEDRA: usize = {};",
+        "/// Tetrahedra of the baked mesh.\n#[allow(dead_code)]\npub const TETRAHEDRA: usize = {};",
         m.tetrahedra().len()
     );
     let _ = writeln!(
         s,
-        "/// Boundary triangles of the baked mesh.\npub const TRIANGLES: usize = {};\n",
+        "/// Boundary triangles of the baked mesh.\n#[allow(dead_code)]\npub const TRIANGLES: usize = {};\n",
         triangles.len()
     );
     let _ = writeln!(
@@ -240,11 +285,11 @@ pub fn source(m: &BakeModel, provenance: &str) -> Result<String, springmesh::Err
         }
         "&VOLUME_TABLE"
     };
-    let _ = writeln!(s, "];\n\n/// Boundary triangles, node indices wound outward (`contact::Boundary`).\npub static BOUNDARY: [[u16; 3]; TRIANGLES] = [");
+    let _ = writeln!(s, "];\n\n/// Boundary triangles, node indices wound outward (`contact::Boundary`).\n#[allow(dead_code)]\npub static BOUNDARY: [[u16; 3]; TRIANGLES] = [");
     for t in &triangles {
         let _ = writeln!(s, "    [{}, {}, {}],", t[0], t[1], t[2]);
     }
-    let _ = writeln!(s, "];\n\n/// Each boundary triangle's neighbours across its edges (edge e from corner e to e + 1).\npub static BOUNDARY_NEIGHBOURS: [[u16; 3]; TRIANGLES] = [");
+    let _ = writeln!(s, "];\n\n/// Each boundary triangle's neighbours across its edges (edge e from corner e to e + 1).\n#[allow(dead_code)]\npub static BOUNDARY_NEIGHBOURS: [[u16; 3]; TRIANGLES] = [");
     for t in &neighbours {
         let _ = writeln!(s, "    [{}, {}, {}],", t[0], t[1], t[2]);
     }

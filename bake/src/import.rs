@@ -71,7 +71,11 @@ pub struct ImportError {
 
 impl fmt::Display for ImportError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}: ", self.file.display(), self.line)?;
+        // Line 0 is the file as a whole: one that cannot be read, or a gmsh file.
+        match self.line {
+            0 => write!(f, "{}: ", self.file.display())?,
+            line => write!(f, "{}:{line}: ", self.file.display())?,
+        }
         match &self.problem {
             Problem::Syntax(s) => write!(f, "{s}"),
             Problem::MissingNode(n) => {

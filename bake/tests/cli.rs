@@ -247,7 +247,7 @@ fn cli_bake_pins_a_gmsh_physical_group_by_name_or_tag() {
         assert_eq!(pinned_count(&stdout), 3, "{stdout}");
         let text = std::fs::read_to_string(&out).unwrap();
         assert!(
-            text.contains(&format!("nodes with in physical group {want:?} pinned")),
+            text.contains(&format!("; nodes in physical group {want:?} pinned.")),
             "{}",
             &text[..400]
         );
@@ -348,4 +348,90 @@ fn cli_bake_refuses_bad_gmsh_files_in_one_line_and_writes_nothing() {
             "{name}"
         );
     }
+}
+
+/// `--rate`: the coarse lobe at 1 kHz (the default) fits, and the bake prints its coupling
+/// ceiling and the `Probe<G>` its surface needs; at 30 kPa it cannot run at 1 kHz, and the
+/// bake warns, naming the levers, and still writes the file (issue 36).
+#[test]
+fn cli_bake_says_whether_the_mesh_runs_at_the_rate() {
+    let out = out_file("rate");
+    let (code, stdout, stderr) =
+        bake_lobe(&["--material", "liver", "--pin-z-below", "-0.008"], &out);
+    assert_eq!(code, 0, "{stderr}");
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("at 1000 Hz"))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    assert!(
+        line.contains("declare Probe<") && line.contains("N/m"),
+        "{line}"
+    );
+    assert!(!stderr.contains("cannot run"), "{stderr}");
+    let (code, stdout, stderr) = bake_lobe(
+        &["--material", "30000,1060", "--pin-z-below", "-0.008"],
+        &out,
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("coupling ceiling none"), "{stdout}");
+    assert!(
+        stderr.contains("warning: the mesh cannot run at 1000 Hz")
+            && stderr.contains("a coarser mesh")
+            && stderr.contains("a softer --material")
+            && stderr.contains("ImplicitEuler"),
+        "{stderr}"
+    );
+    let (code, _, stderr) = bake_lobe(&["--material", "liver", "--rate", "0"], &out);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("--rate 0"), "{stderr}");
+    let _ = std::fs::remove_file(&out);
+}
+
+/// The header names the installed command (not one that works only in the repository), the
+/// tables a firmware may leave unused allow dead code, and a missing file is named without a
+/// line (issue 36).
+#[test]
+fn cli_bake_writes_a_header_that_works_anywhere_and_names_a_missing_file() {
+    let out = out_file("header");
+    let (code, _, stderr) = bake_lobe(&["--material", "liver", "--pin-z-below", "-0.008"], &out);
+    assert_eq!(code, 0, "{stderr}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.starts_with("// Baked by `bake --tetgen "),
+        "{}",
+        &text[..200]
+    );
+    assert!(
+        text.contains("; nodes with z < -0.008 m pinned."),
+        "{}",
+        &text[..400]
+    );
+    for table in [
+        "pub const TRIANGLES:",
+        "pub static BOUNDARY:",
+        "pub static BOUNDARY_NEIGHBOURS:",
+    ] {
+        assert!(
+            text.contains(&format!("#[allow(dead_code)]\n{table}")),
+            "{table}"
+        );
+    }
+    let _ = std::fs::remove_file(&out);
+    let (code, _, stderr) = run(
+        env!("CARGO_BIN_EXE_bake"),
+        &[
+            "--tetgen",
+            "no-such-mesh",
+            "--material",
+            "liver",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.starts_with("bake: no-such-mesh.node: cannot read"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
 }

@@ -1,18 +1,24 @@
-// Baked by `cargo run -q --release -p springmesh-bake -- --tetgen host-tests/data/lobe_coarse.1 --material liver --pin-z-below -0.008 --out scenarios/data/lobe_coarse_baked.rs`: do not edit.
+// Baked by `bake --tetgen host-tests/data/lobe_coarse.1 --material liver --pin-z-below -0.008 --out scenarios/data/lobe_coarse_baked.rs`: do not edit.
 // Source: TetGen host-tests/data/lobe_coarse.1.node / .ele; 139 nodes, 510 tetrahedra (0 reoriented on import), reordered by reverse Cuthill-McKee.
 // Material: Material { youngs_modulus: 3500.0, poissons_ratio: 0.45, density: 1060.0, damping: StiffnessProportional { time: 0.0002 }, elasticity: Springs }; nodes with z < -0.008 m pinned.
 // Floats are written as their bits, so the tables are exactly what the baker computed.
+// A firmware may use only some tables (the boundary only for surface contact): those it
+// need not use allow dead code, so that the module also works through `include!`.
 
 use springmesh::mesh::BakedMesh;
 use springmesh::{Spring, Tetrahedron, Vec3};
 
 /// Nodes of the baked mesh.
+#[allow(dead_code)]
 pub const NODES: usize = 139;
 /// Springs of the baked mesh.
+#[allow(dead_code)]
 pub const SPRINGS: usize = 746;
 /// Tetrahedra of the baked mesh.
+#[allow(dead_code)]
 pub const TETRAHEDRA: usize = 510;
 /// Boundary triangles of the baked mesh.
+#[allow(dead_code)]
 pub const TRIANGLES: usize = 196;
 
 const fn f(bits: u32) -> f32 {
@@ -1713,6 +1719,7 @@ pub static TETRAHEDRON_TABLE: [Tetrahedron; TETRAHEDRA] = [
 ];
 
 /// Boundary triangles, node indices wound outward (`contact::Boundary`).
+#[allow(dead_code)]
 pub static BOUNDARY: [[u16; 3]; TRIANGLES] = [
     [3, 14, 13],
     [37, 72, 27],
@@ -1913,6 +1920,7 @@ pub static BOUNDARY: [[u16; 3]; TRIANGLES] = [
 ];
 
 /// Each boundary triangle's neighbours across its edges (edge e from corner e to e + 1).
+#[allow(dead_code)]
 pub static BOUNDARY_NEIGHBOURS: [[u16; 3]; TRIANGLES] = [
     [137, 95, 72],
     [60, 65, 80],

@@ -22,7 +22,7 @@
 //! and store, the softening, the half, 2 Newton steps of 4, the magnitude and `l = l^2 r`),
 //! each `VMLA` (3 cycles) a `VMUL` and a `VADD` (2), and the loop is unrolled by two (a taken
 //! branch costs 2 to 4 cycles): 64 instructions a spring, about 96 cycles against the exact
-//! loop's 49 and 116 (`examples/mps2-an386/cycles.py` adds them up).
+//! loop's 49 and 116 (`firmware/mps2-an386/cycles.py` adds them up).
 
 #![allow(unsafe_code)]
 

@@ -6,7 +6,7 @@
 //!   the last few springs;
 //! - `x86` (x86-64): four springs at a time in SSE, the forces added in the springs' order;
 //! - `arm` (hard-float ARM only): Thumb-2 assembly, 49 instructions an ordinary spring on a
-//!   Cortex-M4F instead of about 100 (`examples/mps2-an386/report.sh` fits them under QEMU).
+//!   Cortex-M4F instead of about 100 (`firmware/mps2-an386/report.sh` fits them under QEMU).
 
 #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
 mod arm;

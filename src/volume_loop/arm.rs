@@ -16,7 +16,7 @@
 //! Without dampers the velocities' 8, the rate's 12 and the damper's `VMLA` go: 80. With them,
 //! fewer would need the state's three arrays interleaved, one address a node.
 //!
-//! Written for instructions: by `examples/mps2-an386/cycles.py`'s model of the M4 (`VMLA` and
+//! Written for instructions: by `firmware/mps2-an386/cycles.py`'s model of the M4 (`VMLA` and
 //! `VMLS` 3 cycles, `VDIV` 14) the loops take about 240 and 183 cycles a tetrahedron; a
 //! `VMUL` and `VADD` for each of the 36 multiply-accumulates with dampers would take one cycle
 //! less and one instruction more each.

@@ -5,7 +5,7 @@
 //! - `portable`: Rust, for every target but this one;
 //! - `arm` (hard-float ARM only): Thumb-2 assembly, 101 instructions a tetrahedron on a
 //!   Cortex-M4F where the compiler's loop took 146, and 80 for a mesh whose terms have no
-//!   damper (`examples/mps2-an386/volume.py` counts them under QEMU).
+//!   damper (`firmware/mps2-an386/volume.py` counts them under QEMU).
 //!
 //! A mesh whose terms are all undamped (`c_v = 0`, as [`Damping::Ratio`] sets them) takes a
 //! loop without the rate: it never reads the velocities. Which loop runs is a property of the

@@ -1,16 +1,17 @@
 //! Bakes a tetrahedral mesh file and a material into a Rust source file of `static` tables.
 //!
 //! ```text
-//! cargo run -q --release -p springmesh-bake -- \
-//!     (--tetgen BASE | --gmsh FILE.msh) --material liver|gallbladder|E,RHO \
+//! bake (--tetgen BASE | --gmsh FILE.msh) --material liver|gallbladder|E,RHO \
 //!     [--poissons-ratio NU] [--pin-x-below X] [--pin-y-below Y] [--pin-z-below Z] \
-//!     [--pin-group NAME]... [--scale S] [--force] [--no-reorder] --out FILE.rs
+//!     [--pin-group NAME]... [--scale S] [--rate HZ] [--force] [--no-reorder] --out FILE.rs
 //! ```
 //! `BASE` names `BASE.node` and `BASE.ele`; `E` in Pa, `RHO` in kg/m^3, `X`, `Y` and `Z` in m.
 //! A body outside 1 mm to 1 m across is refused unless `--force`: its file is most likely in
 //! other units (`--scale 0.001` for mm). Prints the counts, the bounding box, the mass, the
-//! stable step, the bandwidth and the host step time before and after reordering, and the
-//! size of each table in flash.
+//! stable step, the bandwidth and the host step time before and after reordering, the size
+//! of each table in flash, and whether the mesh runs at `--rate` (1 kHz by default): the
+//! coupling ceiling there and the `Probe<G>` its surface needs, with a warning naming the
+//! levers when it does not.
 
 use clap::Parser;
 use springmesh::{Material, PositionVerlet};
@@ -62,6 +63,9 @@ struct Args {
     /// (its file is most likely in other units: see --scale).
     #[arg(long)]
     force: bool,
+    /// The haptic loop's rate (Hz) the mesh is checked against: one explicit step a tick.
+    #[arg(long, value_name = "HZ", default_value_t = 1000.0)]
+    rate: f32,
     /// Keep the file's node order (no reverse Cuthill-McKee).
     #[arg(long)]
     no_reorder: bool,
@@ -117,16 +121,21 @@ fn step_time(m: &bake::BakeModel) -> Option<f64> {
     times.get(2).copied()
 }
 
-/// The pin rule as the provenance line states it: `x < X m`, `z < Z m`, a group, ...
+/// The pinned nodes as the provenance line states them: `nodes with z < Z m`, `nodes in
+/// physical group "held"`, ...
 fn pinned_rule(p: &bake::Pins, groups: &[String]) -> String {
     let rules: Vec<String> = [("x", p.x_below), ("y", p.y_below), ("z", p.z_below)]
         .iter()
         .filter(|(_, v)| v.is_finite())
-        .map(|(axis, v)| format!("{axis} < {v} m"))
-        .chain(groups.iter().map(|g| format!("in physical group {g:?}")))
+        .map(|(axis, v)| format!("nodes with {axis} < {v} m"))
+        .chain(
+            groups
+                .iter()
+                .map(|g| format!("nodes in physical group {g:?}")),
+        )
         .collect();
     if rules.is_empty() {
-        "x < -inf m".into()
+        "no node".into()
     } else {
         rules.join(" or ")
     }
@@ -178,6 +187,12 @@ fn bake_it() {
         z_below: args.pin_z_below,
         at: Vec::new(),
     };
+    if !(args.rate.is_finite() && args.rate > 0.0) {
+        fail(format!(
+            "--rate {}: must be a positive number of Hz",
+            args.rate
+        ));
+    }
     if !(args.scale.is_finite() && args.scale > 0.0) {
         fail(format!("--scale {}: must be a positive number", args.scale));
     }
@@ -259,7 +274,7 @@ fn bake_it() {
         eprintln!("bake: warning: no node is pinned: the body is free, and a probe pushes it away; pin with --pin-x-below, --pin-y-below, --pin-z-below or --pin-group");
     }
     let provenance = format!(
-        "Baked by `cargo run -q --release -p springmesh-bake -- {}`: do not edit.\nSource: {source}; {} nodes, {} tetrahedra ({} reoriented on import), {}.\nMaterial: {material:?}; nodes with {} pinned.",
+        "Baked by `bake {}`: do not edit.\nSource: {source}; {} nodes, {} tetrahedra ({} reoriented on import), {}.\nMaterial: {material:?}; {} pinned.",
         raw.join(" "),
         mesh.nodes.len(),
         mesh.tetrahedra.len(),
@@ -295,15 +310,46 @@ fn bake_it() {
         _ => println!("host position Verlet step: not timed (the mesh has no safe step)"),
     }
     let mass: f64 = model.masses().iter().map(|&m| m as f64).sum();
-    let safe = model.clone().safe_step(&PositionVerlet);
+    let fit =
+        bake::fit(&model, args.rate).unwrap_or_else(|e| fail(format!("the mesh's boundary: {e}")));
     println!(
         "bounding box {size}, from ({}, {}, {}) m; mass {mass:.4} kg; stable position Verlet step {}",
         lo[0],
         lo[1],
         lo[2],
-        safe.map_or("none (the mesh is rigid or too stiff for f32)".to_string(), |h| format!("{:.1} us", h * 1e6))
+        fit.safe_step.map_or("none (the mesh is rigid or too stiff for f32)".to_string(), |h| format!("{:.1} us", h * 1e6))
     );
     let b = bake::table_bytes(&model);
     println!("flash: positions {} B, masses {} B, inverse masses {} B, springs {} B, tetrahedra {} B, boundary {} B; {} B in all", b[0], b[1], b[2], b[3], b[4], b[5], b.iter().sum::<usize>());
+    report_fit(&fit, args.rate);
     println!("wrote {}", out.display());
+}
+
+/// What the mesh needs at the rate, and a warning naming the levers when it cannot run there.
+fn report_fit(fit: &bake::Fit, rate: f32) {
+    let us = |h: f32| format!("{:.1} us", h * 1e6);
+    println!(
+        "at {rate} Hz (a {} tick): safe step {}, coupling ceiling {}, widest contact patch {} nodes: declare Probe<{}> for surface contact",
+        us(fit.step),
+        fit.safe_step.map_or("none".to_string(), us),
+        if fit.ceiling > 0.0 {
+            format!("{:.1} N/m (damper {} N s/m)", fit.ceiling, bake::COUPLING_DAMPING)
+        } else {
+            "none".to_string()
+        },
+        fit.widest_patch,
+        fit.widest_patch.max(3),
+    );
+    if !fit.runs() {
+        let why = match fit.safe_step {
+            Some(h) if h < fit.step => format!(
+                "its safe step {} is shorter than the {} tick",
+                us(h),
+                us(fit.step)
+            ),
+            Some(_) => format!("no coupling is stable at a {} step", us(fit.step)),
+            None => "it has no free node".to_string(),
+        };
+        eprintln!("bake: warning: the mesh cannot run at {rate} Hz: {why}; the levers: a coarser mesh (longer edges), a softer --material, a lower --rate, or an implicit integrator (springmesh::ImplicitEuler, stable at any step, at the cost of added damping)");
+    }
 }

@@ -1,0 +1,68 @@
+#!/usr/bin/env python3
+"""The cores' counts as markdown: the fit `a springs + b nodes + c` of every explicit step on
+every core, the haptic scenario's step and tick, and the stiff scenario's implicit step. Fails
+where a step's count after 13 steps is not its count after 3: fixed work, checked.
+
+    python3 table.py "CORE MACHINE TARGET CPU BOARD" ...   (reads target/counts/CPU.txt)"""
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mps2-an386"))
+import fit  # noqa: E402
+
+
+def main():
+    cores = [c.split() for c in sys.argv[1:]]
+    lines = {c[3]: open(f"target/counts/{c[3]}.txt").read().splitlines() for c in cores}
+    fits = {cpu: fit.fits(ls) for cpu, ls in lines.items()}
+    names = list(next(iter(fits.values())).keys())
+    print("| instructions: a spring / a node (largest residual of the fit) | "
+          + " | ".join(f"{c[0]} ({c[1]}, {c[3]})" for c in cores) + " |")
+    print("|---|" + "---:|" * len(cores))
+    for name in names:
+        cells = []
+        for c in cores:
+            a, b, _, worst, _ = fits[c[3]][name]
+            cells.append(f"{a:.1f} / {b:.1f} ({worst:.0f})")
+        print(f"| {name} | " + " | ".join(cells) + " |")
+    haptic = {}
+    for cpu, ls in lines.items():
+        for line in ls:
+            f = line.split()
+            if f[1] == "haptic":
+                key = (f[2], f[7], f[4], f[6])
+                haptic.setdefault(key, {})[cpu] = int(f[8])
+    for (what, method, n, s), by in haptic.items():
+        print(f"| haptic {what} ({n} nodes, {s} springs), {method} | "
+              + " | ".join(f"{by[c[3]]:,}" for c in cores) + " |")
+    stiff = {}
+    for cpu, ls in lines.items():
+        for line in ls:
+            f = line.split()
+            if f[1] == "stiff":
+                stiff[cpu] = (f[4], f[6], f[8], f[9], int(f[12]))
+    if stiff:
+        n, s, t, method, _ = next(iter(stiff.values()))
+        print(f"| stiff step ({n} nodes, {s} springs, {t} tetrahedra with volume terms, 30 kPa), "
+              f"{method} at 10 ms, 2 Newton x 8 CG, 2 kN/m coupling in the solve | "
+              + " | ".join(f"{stiff[c[3]][4]:,}" for c in cores) + " |")
+    drift = max(abs(int(l.split()[8]) - int(l.split()[10]))
+                for ls in lines.values() for l in ls if l.split()[1] == "mesh")
+    stiff_drift = max((abs(int(l.split()[10]) - int(l.split()[12]))
+                       for ls in lines.values() for l in ls if l.split()[1] == "stiff"), default=0)
+    print()
+    print(f"Each mesh step is counted after 3 and after 13 steps; the two counts differ by at most "
+          f"{drift} instructions on any core, the stiff step's by {stiff_drift}.")
+    if drift or stiff_drift:
+        sys.exit("a step's count changed between two points of its run: its work is not fixed")
+    if "cortex-m4" in stiff and "cortex-m7" in stiff:
+        m4, m7 = stiff["cortex-m4"][4], stiff["cortex-m7"][4]
+        print()
+        print(f"The stiff step at one instruction a cycle: {m4 / 168e3:.1f} ms on a 168 MHz "
+              f"Cortex-M4F, a mesh rate of {168e6 / m4:.0f} Hz at most (it issues one a cycle at "
+              f"best); {m7 / 480e3:.1f} ms on a 480 MHz Cortex-M7, {480e6 / m7:.0f} Hz (it can "
+              f"issue two).")
+
+
+if __name__ == "__main__":
+    main()
