@@ -187,7 +187,14 @@ pub fn hash<const N: usize>(s: &State<N>) -> u64 {
 
 /// FNV-1a over the little-endian bytes of `words`: the golden hashes' one hash.
 pub fn fnv1a(words: impl Iterator<Item = u32>) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    fnv1a_more(FNV_OFFSET, words)
+}
+
+/// FNV-1a's starting value, the hash of nothing.
+pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// [`fnv1a`] carried on from `h` (a hash so far) over more `words`.
+pub fn fnv1a_more(mut h: u64, words: impl Iterator<Item = u32>) -> u64 {
     for w in words {
         for byte in w.to_le_bytes() {
             h ^= byte as u64;

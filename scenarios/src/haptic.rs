@@ -166,13 +166,42 @@ pub fn run(h: &mut Haptic, method: usize) -> Result<u64, Error> {
     run_touching(h, method, Touch::Nodes)
 }
 
+/// The device forces (N) of the proxy scenario under `method` ([`TICKS`] ticks of
+/// [`run_touching`] with [`Touch::Surface`]), each handed to `each` as it comes, and their
+/// hash (FNV-1a over the bits of x, y and z, tick by tick): the row `hash proxy_forces NAME`,
+/// which the browser page's scripted press reproduces in WebAssembly (`web/`).
+pub fn proxy_forces(
+    h: &mut Haptic,
+    method: usize,
+    mut each: impl FnMut(Vec3),
+) -> Result<u64, Error> {
+    let mut hash = crate::golden::FNV_OFFSET;
+    press(h, method, Touch::Surface, |f| {
+        each(f);
+        hash = crate::golden::fnv1a_more(hash, [f.x, f.y, f.z].map(f32::to_bits).into_iter());
+    })?;
+    Ok(hash)
+}
+
 /// [`run`], the probe touching as `touch` says.
 pub fn run_touching(h: &mut Haptic, method: usize, touch: Touch) -> Result<u64, Error> {
+    press(h, method, touch, |_| ())?;
+    Ok(crate::golden::hash(&h.state))
+}
+
+/// The scenario from rest: set up, then [`TICKS`] ticks of touch and step, each tick's device
+/// force (N) handed to `each`.
+fn press(
+    h: &mut Haptic,
+    method: usize,
+    touch: Touch,
+    mut each: impl FnMut(Vec3),
+) -> Result<(), Error> {
     let mesh = lobe_coarse::MESH.mesh()?;
     h.set_up_touching(&mesh, method, touch)?;
     for k in 0..TICKS {
-        h.touch(&mesh, k)?;
+        each(h.touch(&mesh, k)?);
         h.step(&mesh)?;
     }
-    Ok(crate::golden::hash(&h.state))
+    Ok(())
 }
