@@ -52,6 +52,8 @@ pub enum Param {
     Friction,
     /// The reach of a contact's reaction (m).
     Reach,
+    /// A node's share of a coupling (1).
+    Weight,
 }
 
 /// Which fixed capacity a [`Error::CapacityExceeded`] is about. More may come.
@@ -74,6 +76,8 @@ pub enum Capacity {
     Storage,
     /// The triangle capacity `B` of a [`BoundaryBuffer`](crate::contact::BoundaryBuffer).
     Triangles,
+    /// The node capacity `G` of an [`ImplicitCoupling`](crate::contact::ImplicitCoupling).
+    Coupling,
 }
 
 /// Every way a springmesh call can fail. More may come: match with a wildcard.
@@ -121,8 +125,13 @@ pub enum Error {
     /// A probe's coupling force overflowed `f32` (an extreme tool radius, position or speed):
     /// nothing was handed on, and the probe is in its safe state (zero force).
     CouplingOverflow,
-    /// A probe used before [`Probe::configure`](crate::Probe::configure) accepted settings.
+    /// A probe used before [`Probe::configure`](crate::Probe::configure) accepted settings,
+    /// or an assembled implicit step before its [`Jacobian::set_up`](crate::Jacobian::set_up)
+    /// mapped the mesh.
     Unconfigured,
+    /// A tetrahedron's edge has no spring: an assembled [`Jacobian`](crate::Jacobian) keeps
+    /// its blocks on the springs (the builders and the baker put one on every edge).
+    MissingEdge,
     /// A coupling stiffer than the probe's mesh step takes on this mesh
     /// ([`stability::COUPLING_SHARE`](crate::stability::COUPLING_SHARE) of
     /// [`max_coupling_stiffness`](crate::stability::max_coupling_stiffness)).
@@ -175,7 +184,8 @@ impl fmt::Display for Error {
             Error::MisorientedBoundary => f.write_str("boundary triangles not wound outward"),
             Error::Duplicate => f.write_str("duplicate element"),
             Error::StateMismatch => f.write_str("state sized for another mesh"),
-            Error::Unconfigured => f.write_str("probe not configured"),
+            Error::Unconfigured => f.write_str("probe or jacobian not set up"),
+            Error::MissingEdge => f.write_str("a tetrahedron edge without a spring"),
             Error::CouplingOverflow => f.write_str("probe coupling overflowed"),
             Error::CouplingTooStiff { ceiling } => {
                 write!(f, "coupling stiffer than the {ceiling} N/m this step takes")

@@ -29,7 +29,7 @@
 //! use springmesh::mesh::{MeshBuffer, SquareMesh, SpringParams};
 //! use springmesh::{Integrator, Loads, PositionVerlet, State, Vec3};
 //! const MESH: SquareMesh = SquareMesh::uniform(8, 8, 0.01, 0.064, SpringParams { stiffness: 40.0, damping: 0.02 });
-//! // In firmware these are `static`s (see examples/mps2-an386).
+//! // In firmware these are `static`s (see firmware/mps2-an386).
 //! let mut buffer: MeshBuffer<{ MESH.node_count() }, { MESH.spring_count() }> = MeshBuffer::new();
 //! let mut state: State<{ MESH.node_count() }> = State::new();
 //! let mut loads: Loads<1> = Loads::new();
@@ -104,7 +104,7 @@
 //! the stack (with cortex-m-rt, declare them `static mut` inside `#[entry]`, which hands them
 //! out as `&'static mut`). A position Verlet step of the baked 840-node sample takes 36 bytes of
 //! RAM a node and none a spring, and no function keeps a stack frame over 1 KiB; the firmware
-//! in `examples/mps2-an386` shows the whole loop and reports both.
+//! in `firmware/mps2-an386` shows the whole loop and reports both.
 //!
 //! On hard-float Cortex-M the spring loop and the explicit integrators' node passes are Thumb-2
 //! assembly doing the Rust loops' operations in their order (bit for bit the host's results):
@@ -121,6 +121,11 @@
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
+
+/// The reproduction page's example of the kernel alone, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/reproduction.md")]
+pub struct ReproductionDoctests;
 
 pub mod contact;
 pub mod error;
@@ -146,8 +151,8 @@ mod volume_loop;
 
 pub use error::{Capacity, Error, Param};
 pub use integrate::{
-    ExplicitEuler, ImplicitEuler, Integrator, NewtonSettings, Pbd, PbdSettings, PositionVerlet,
-    SemiImplicitEuler, StepReport, StormerVerlet, Termination, Xpbd,
+    ExplicitEuler, ImplicitEuler, Integrator, Jacobian, NewtonSettings, Pbd, PbdSettings,
+    PositionVerlet, SemiImplicitEuler, StepReport, StormerVerlet, Termination, Xpbd,
 };
 pub use load::{Load, Loads, PointForce};
 pub use material::{Damping, Material, PRESET_DAMPING_TIME};

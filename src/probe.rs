@@ -62,6 +62,7 @@
 //! No loop depends on the state beyond these caps.
 
 use crate::contact::boundary::Boundary;
+use crate::contact::coupling::{CouplingContact, ImplicitCoupling};
 use crate::contact::proxy::{self, Anchor, Contact, ProxySettings};
 use crate::error::{finite_vec, non_negative, positive, Error, Param};
 use crate::load::Load;
@@ -406,6 +407,52 @@ impl<const G: usize> Probe<G> {
     /// less the port's damper. The mesh forces sum to its opposite.
     pub fn coupling_force(&self) -> Vec3 {
         self.last
+    }
+
+    /// The last [`surface_tick`](Self::surface_tick)'s contact as a coupling inside the
+    /// implicit step's solve ([`contact::coupling`](crate::contact::coupling)), into `out`:
+    /// its patch and shares, its point and normal, the anchor at the tool's deepest point
+    /// moving at `tool_velocity` (m/s), through `stiffness` (N/m) and `damping` (N s/m), its
+    /// push limited to the settings' `max_force` inside the solve.
+    /// Out of surface contact, `out` keeps its patch, re-anchored to the tool, while the tool
+    /// is within its radius of it, and is cleared past that. Refused, and `out` left as it
+    /// was, as [`ImplicitCoupling::set`] refuses.
+    pub fn implicit_coupling<const N: usize>(
+        &self,
+        state: &State<N>,
+        tool: Tool,
+        tool_velocity: Vec3,
+        (stiffness, damping): (f32, f32),
+        out: &mut ImplicitCoupling<G>,
+    ) -> Result<(), Error> {
+        check_tool(tool)?;
+        let Some(c) = self.contact else {
+            // The proxy sees no penetration, but the surface may only have overshot the tool
+            // in the last step: the last patch stays, re-anchored, and the solve's
+            // pushing-only clamp decides, until the tool is a radius clear of it. Dropped at
+            // once, the contact would switch off and on from step to step and pump energy in.
+            let anchor = tool.position - out.contact().normal * tool.radius;
+            if out.shares().is_empty() || out.clearance(state.positions(), anchor) > tool.radius {
+                out.clear();
+                return Ok(());
+            }
+            return out.re_anchor(anchor, tool_velocity);
+        };
+        let mut patch: Vec<(u16, f32), G> = Vec::new();
+        for s in &self.coupled {
+            // As many as the probe's own slots: never full.
+            let _ = patch.push((s.0, s.1.x));
+        }
+        let contact = CouplingContact {
+            point: c.point,
+            normal: c.normal,
+            anchor: tool.position - c.normal * tool.radius,
+            anchor_velocity: tool_velocity,
+            stiffness,
+            damping,
+            max_force: self.settings.max_force,
+        };
+        out.set(state, &patch, contact)
     }
 
     /// Nodes coupled now.

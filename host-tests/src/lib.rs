@@ -6,9 +6,10 @@
 /// have always found them.
 pub use springmesh_bake::{bake, homogenize, import, parse_args, stiffness};
 /// The scenarios the firmware runs too, from the `springmesh-scenarios` crate.
-pub use springmesh_scenarios::{c_ffi, fixed_golden, golden, haptic};
+pub use springmesh_scenarios::{c_ffi, fixed_golden, golden, haptic, stiff};
 pub mod c_step;
 pub mod device;
+pub mod equilibrium;
 pub mod experiments;
 pub mod forces;
 pub mod lattice;
@@ -19,6 +20,7 @@ pub mod stretch;
 pub mod surface;
 pub mod svg;
 pub mod table;
+pub mod tissue;
 
 use springmesh::{Model, Vec3};
 
@@ -176,7 +178,7 @@ pub fn slope(samples: &[(f64, f64)]) -> f64 {
 pub fn static_solve<const N: usize, const S: usize, const T: usize>(
     model: &Model<N, S, T>,
 ) -> Vec<[f64; 3]> {
-    let free: Vec<bool> = model.inverse_masses().iter().map(|w| *w != 0.0).collect();
+    let free = free_nodes(&model.mesh());
     let f: Vec<[f64; 3]> = (0..model.node_count() as u16)
         .map(|i| {
             let f = model.external_force(i);
@@ -186,10 +188,14 @@ pub fn static_solve<const N: usize, const S: usize, const T: usize>(
     solve(&stiffness::Stiffness::new(model), &free, &f)
 }
 
+/// Which nodes of `mesh` are free (not pinned).
+pub fn free_nodes(mesh: &springmesh::mesh::Mesh<'_>) -> Vec<bool> {
+    mesh.inverse_masses().iter().map(|w| *w != 0.0).collect()
+}
+
 /// `u` (m) with `K u = f` (N) on the `free` nodes, the others held, by conjugate gradients in
 /// f64 to a relative residual of `1e-10` (panics if it does not get there).
 pub fn solve(stiffness: &stiffness::Stiffness, free: &[bool], f: &[[f64; 3]]) -> Vec<[f64; 3]> {
-    let n = stiffness.n;
     let apply = |u: &[[f64; 3]]| -> Vec<[f64; 3]> {
         let mut out = stiffness.apply(1.0, u);
         for (o, f) in out.iter_mut().zip(free) {
@@ -199,24 +205,37 @@ pub fn solve(stiffness: &stiffness::Stiffness, free: &[bool], f: &[[f64; 3]]) ->
         }
         out
     };
+    let b: Vec<[f64; 3]> = f
+        .iter()
+        .zip(free)
+        .map(|(f, fr)| if *fr { *f } else { [0.0; 3] })
+        .collect();
+    conjugate_gradients(apply, &b, 20).expect("static solve did not converge")
+}
+
+/// `u` with `A u = b` by conjugate gradients in f64, `A` symmetric positive (semi-)definite
+/// given as its product: to a relative residual of `1e-10`, or `None` after `passes` times
+/// the unknowns' count of iterations.
+pub fn conjugate_gradients(
+    apply: impl Fn(&[[f64; 3]]) -> Vec<[f64; 3]>,
+    b: &[[f64; 3]],
+    passes: usize,
+) -> Option<Vec<[f64; 3]>> {
+    let n = b.len();
     let dot = |a: &[[f64; 3]], b: &[[f64; 3]]| -> f64 {
         a.iter()
             .zip(b)
             .map(|(x, y)| x[0] * y[0] + x[1] * y[1] + x[2] * y[2])
             .sum()
     };
-    let mut r: Vec<[f64; 3]> = f
-        .iter()
-        .zip(free)
-        .map(|(f, fr)| if *fr { *f } else { [0.0; 3] })
-        .collect();
+    let mut r = b.to_vec();
     let mut u = vec![[0.0; 3]; n];
     let mut p = r.clone();
     let mut rr = dot(&r, &r);
     let r0 = rr.sqrt();
-    for _ in 0..20 * 3 * n {
+    for _ in 0..passes * 3 * n {
         if rr.sqrt() <= 1e-10 * r0 {
-            return u;
+            return Some(u);
         }
         let ap = apply(&p);
         let alpha = rr / dot(&p, &ap);
@@ -234,7 +253,7 @@ pub fn solve(stiffness: &stiffness::Stiffness, free: &[bool], f: &[[f64; 3]]) ->
         }
         rr = rr_new;
     }
-    panic!("static solve did not converge");
+    (rr.sqrt() <= 1e-10 * r0).then_some(u)
 }
 
 /// True when position Verlet at `dt` (s) stays bounded for 3000 steps on a copy of `model`

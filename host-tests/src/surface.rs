@@ -349,12 +349,7 @@ pub fn static_press<const M: usize, const G: usize>(
             load[i as usize][a] += share * n[a];
         }
     }
-    let free: Vec<bool> = lobe
-        .mesh
-        .inverse_masses()
-        .iter()
-        .map(|w| *w != 0.0)
-        .collect();
+    let free = crate::free_nodes(&lobe.mesh);
     let g = crate::solve(
         &crate::stiffness::Stiffness::of_mesh(&lobe.mesh),
         &free,

@@ -228,3 +228,192 @@ fn force_sum_overflow_is_refused() {
     );
     assert_eq!(snapshot(&m), before);
 }
+
+#[test]
+fn implicit_coupling_refusals_leave_it_and_the_state_as_they_were() {
+    use springmesh::contact::{CouplingContact, ImplicitCoupling};
+    use springmesh::ImplicitEuler;
+    let mut m = built();
+    let good = CouplingContact {
+        point: Vec3::new(0.01, 0.0, 0.0),
+        normal: Vec3::new(0.0, 1.0, 0.0),
+        anchor: Vec3::new(0.01, -0.001, 0.0),
+        anchor_velocity: Vec3::ZERO,
+        stiffness: 2000.0,
+        damping: 0.0,
+        max_force: 5.0,
+    };
+    let mut coupling: ImplicitCoupling<2> = ImplicitCoupling::new();
+    coupling
+        .set(m.state(), &[(1, 1.0), (2, 3.0)], good)
+        .unwrap();
+    let kept = (coupling.shares().to_vec(), coupling.contact());
+    let nan = Vec3::new(f32::NAN, 0.0, 0.0);
+    type Case<'a> = (&'a [(u16, f32)], CouplingContact, Error);
+    let cases: [Case; 11] = [
+        (
+            &[(1, 1.0), (2, 1.0), (3, 1.0)],
+            good,
+            Error::CapacityExceeded(Capacity::Coupling),
+        ),
+        (&[(99, 1.0)], good, Error::IndexOutOfRange),
+        (&[(1, -1.0)], good, Error::Negative(Param::Weight)),
+        (&[(1, 0.0)], good, Error::OutOfRange(Param::Weight)),
+        (
+            &[(1, 1.0)],
+            CouplingContact {
+                normal: Vec3::ZERO,
+                ..good
+            },
+            Error::OutOfRange(Param::Position),
+        ),
+        (
+            &[(1, 1.0)],
+            CouplingContact {
+                anchor: nan,
+                ..good
+            },
+            Error::NonFinite(Param::Position),
+        ),
+        (
+            &[(1, 1.0)],
+            CouplingContact {
+                stiffness: -1.0,
+                ..good
+            },
+            Error::Negative(Param::Stiffness),
+        ),
+        (
+            &[(1, 1.0)],
+            CouplingContact {
+                damping: f32::NAN,
+                ..good
+            },
+            Error::NonFinite(Param::Damping),
+        ),
+        (
+            &[(1, 1.0)],
+            CouplingContact {
+                max_force: f32::NAN,
+                ..good
+            },
+            Error::NonFinite(Param::Limit),
+        ),
+        (
+            &[(1, 1.0)],
+            CouplingContact {
+                max_force: 0.0,
+                ..good
+            },
+            Error::NonPositive(Param::Limit),
+        ),
+        (
+            &[(1, 1.0)],
+            CouplingContact {
+                max_force: 1.0e19,
+                ..good
+            },
+            Error::OutOfRange(Param::Limit),
+        ),
+    ];
+    for (patch, contact, want) in cases {
+        assert_eq!(coupling.set(m.state(), patch, contact), Err(want));
+        assert_eq!((coupling.shares().to_vec(), coupling.contact()), kept);
+    }
+    let nan = Vec3::new(f32::NAN, 0.0, 0.0);
+    assert_eq!(
+        coupling.re_anchor(nan, Vec3::ZERO),
+        Err(Error::NonFinite(Param::Position))
+    );
+    assert_eq!(
+        coupling.re_anchor(Vec3::ZERO, nan),
+        Err(Error::NonFinite(Param::Velocity))
+    );
+    assert_eq!((coupling.shares().to_vec(), coupling.contact()), kept);
+    // Pressing 1 mm in, then cleared: no force at all, not the last contact's.
+    let (x, v) = (m.state().positions(), m.state().velocities());
+    assert!(coupling.force(x, v).y < -1.0);
+    coupling.clear();
+    assert_eq!(coupling.force(x, v), Vec3::ZERO);
+    // A coupling set on a larger state names a node this mesh does not have: refused by the
+    // step before anything changes.
+    let mut big: Model<64, 1> = Model::new();
+    for k in 0..64 {
+        big.add_node(Vec3::new(k as f32 * 0.01, 0.0, 0.0), 0.01)
+            .unwrap();
+    }
+    let mut far: ImplicitCoupling<2> = ImplicitCoupling::new();
+    far.set(big.state(), &[(63, 1.0)], good).unwrap();
+    let before = snapshot(&m);
+    let mut ie: ImplicitEuler<{ MESH.node_count() }> = ImplicitEuler::new();
+    let (mesh, loads, state) = m.parts();
+    assert_eq!(
+        ie.step_coupled(&mesh, loads, state, 0.01, &far),
+        Err(Error::IndexOutOfRange)
+    );
+    assert_eq!(snapshot(&m), before);
+}
+
+#[test]
+fn assembled_step_refuses_a_jacobian_not_set_up_and_set_up_refuses_a_missing_edge() {
+    use springmesh::contact::ImplicitCoupling;
+    use springmesh::mesh::BakedMesh;
+    use springmesh::{ImplicitEuler, Jacobian, Spring, State, Tetrahedron};
+    let positions = [
+        Vec3::ZERO,
+        Vec3::new(0.01, 0.0, 0.0),
+        Vec3::new(0.0, 0.01, 0.0),
+        Vec3::new(0.0, 0.0, 0.01),
+    ];
+    let masses = [0.001; 4];
+    let inverse = [1000.0; 4];
+    let edges = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+    let springs: Vec<Spring> = edges
+        .iter()
+        .map(|&(i, j)| {
+            let rest = (positions[j as usize] - positions[i as usize]).length();
+            Spring::new(i, j, rest, 10.0, 0.01)
+        })
+        .collect();
+    let tets = [Tetrahedron::new([0, 1, 2, 3], 1.0e-6 / 6.0)];
+    let baked = |springs: &'static [Spring]| {
+        BakedMesh {
+            positions: Box::leak(Box::new(positions)),
+            masses: Box::leak(Box::new(masses)),
+            inverse_masses: Box::leak(Box::new(inverse)),
+            springs,
+            tetrahedra: Box::leak(Box::new(tets)),
+            volume_terms: &[],
+        }
+        .mesh()
+        .unwrap()
+    };
+    let whole = baked(Box::leak(springs.clone().into_boxed_slice()));
+    let mut state: State<4> = State::new();
+    state.reset(&whole).unwrap();
+    let mut ie: ImplicitEuler<4> = ImplicitEuler::new();
+    let none: ImplicitCoupling<1> = ImplicitCoupling::new();
+    let mut jacobian: Jacobian<4, 6, 1> = Jacobian::new();
+    let before: Vec<Vec3> = state.positions().to_vec();
+    assert_eq!(
+        ie.step_assembled(&whole, &(), &mut state, 0.01, (&none, &mut jacobian)),
+        Err(Error::Unconfigured)
+    );
+    assert_eq!(state.positions(), &before[..]);
+    jacobian.set_up(&whole).unwrap();
+    assert!(ie
+        .step_assembled(&whole, &(), &mut state, 0.01, (&none, &mut jacobian))
+        .is_ok());
+    // One edge without its spring: refused, and the storage left unmapped.
+    let holed = baked(Box::leak(springs[..5].to_vec().into_boxed_slice()));
+    assert_eq!(jacobian.set_up(&holed), Err(Error::MissingEdge));
+    assert_eq!(
+        ie.step_assembled(&whole, &(), &mut state, 0.01, (&none, &mut jacobian)),
+        Err(Error::Unconfigured)
+    );
+    let mut small: Jacobian<4, 5, 1> = Jacobian::new();
+    assert_eq!(
+        small.set_up(&whole),
+        Err(Error::CapacityExceeded(Capacity::Springs))
+    );
+}

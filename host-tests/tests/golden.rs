@@ -1,5 +1,5 @@
 //! Determinism: every scenario and integrator reproduces the checked-in golden hash, the same
-//! one the firmware prints under QEMU (`examples/mps2-an386`). The hashes are those of the
+//! one the firmware prints under QEMU (`firmware/mps2-an386`). The hashes are those of the
 //! correctly rounded square root (libm on the host, VSQRT on the chip): the micromath backend's
 //! Newton-refined root differs in the last bits, so this file runs with `libm` only.
 #![cfg(feature = "libm")]
@@ -11,6 +11,7 @@ use springmesh_host_tests::golden::{
     self, ContactScenario, LobeScenario, SquareScenario, TetScenario, METHODS,
 };
 use springmesh_host_tests::haptic::{self, Haptic};
+use springmesh_host_tests::stiff;
 use springmesh_host_tests::surface::Lobe;
 
 fn checked_in() -> Vec<(String, String, String)> {
@@ -34,7 +35,7 @@ fn golden_hashes_match_bit_for_bit() {
         6 * METHODS.len()
             + haptic::TOUCHES.len() * haptic::METHODS.len()
             + 2 * fixed_golden::METHODS.len()
-            + 2
+            + 4
     );
     // Each run must reproduce its line, and must have moved the mesh (a hash of a state at
     // rest would prove nothing about the integrator).
@@ -105,6 +106,14 @@ fn golden_hashes_match_bit_for_bit() {
     }
     let mut h: Box<Haptic> = Box::default();
     let mesh = haptic::lobe_coarse::MESH.mesh().unwrap();
+    // The proxy scenario's device forces, which the browser page reproduces: it pushed.
+    let mut peak = 0.0f32;
+    let hash = haptic::proxy_forces(&mut h, 0, |f| peak = peak.max(f.length())).unwrap();
+    check("proxy_forces", haptic::METHODS[0], hash, peak, 0.01);
+    // Real tissue through 2 kN/m, 4 mm in: pressing with newtons, not millinewtons.
+    let mut st: Box<stiff::Stiff> = Box::default();
+    let (hash, force) = stiff::run(&mut st).unwrap();
+    check("stiff", "implicit_euler", hash, force.z, 1.0);
     for (scenario, touch) in haptic::TOUCHES {
         for (k, name) in haptic::METHODS.iter().enumerate() {
             let hash = haptic::run_touching(&mut h, k, touch).unwrap();

@@ -106,10 +106,12 @@ fn fails(r: Result<Imported, ImportError>, file_ends: &str, line: usize, problem
     let e = r.expect_err("should have failed");
     assert!(e.file.to_string_lossy().ends_with(file_ends), "{e}");
     assert_eq!((e.line, &e.problem), (line, &problem), "{e}");
-    assert!(
-        e.to_string().contains(&format!("{file_ends}:{line}: ")),
-        "{e}"
-    );
+    // Line 0 is the file as a whole (a gmsh file, a header): named without a line.
+    let at = match line {
+        0 => format!("{file_ends}: "),
+        line => format!("{file_ends}:{line}: "),
+    };
+    assert!(e.to_string().contains(&at), "{e}");
 }
 
 #[test]

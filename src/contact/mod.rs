@@ -14,10 +14,14 @@
 //!   force, limited as every probe force is, and hands its opposite to the nodes around the
 //!   contact point (the reaction's patch, [`proxy::NEIGHBOUR_SHARE`]), so that the two sum
 //!   to zero. A probe needs room for the surface's
-//!   [`widest_patch`](Boundary::widest_patch).
+//!   [`widest_patch`](Boundary::widest_patch);
+//! - [`coupling`]: the same contact as a stiffness inside the implicit step's solve, for
+//!   couplings far stiffer than an explicit step takes.
 
 pub mod boundary;
+pub mod coupling;
 pub mod proxy;
 
 pub use boundary::{Boundary, BoundaryBuffer, NO_NEIGHBOUR};
+pub use coupling::{CouplingContact, ImplicitCoupling, Share};
 pub use proxy::{Anchor, Contact, ProxySettings};

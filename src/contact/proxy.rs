@@ -15,7 +15,7 @@
 //! patch (`3 MAX_VALENCE` triangles, each node found among at most `G`, or `G MAX_VALENCE`
 //! triangles under a [`reach`](ProxySettings::reach)); in contact, the same less the `B`
 //! distances. The Cortex-M4F's count of the coarse lobe's worst tick (196 triangles), on the
-//! tick of first contact, is in docs/firmware.md (`examples/stm32f405/report.sh` writes it).
+//! tick of first contact, is in docs/firmware.md (`firmware/stm32f405/report.sh` writes it).
 //!
 //! Force shading (Morgenbesser & Srinivasan 1996): the force's direction is the normal
 //! interpolated from the contact triangle's vertex normals (each the area-weighted sum of the

@@ -1,6 +1,8 @@
 //! Implicit Euler by Newton-Raphson with matrix-free conjugate gradients, and its settings.
 
+use super::jacobian::Jacobian;
 use super::{begin, Integrator, StepReport};
+use crate::contact::coupling::{ImplicitCoupling, View};
 use crate::error::{positive, Error, Param};
 use crate::load::Load;
 use crate::math::Vec3;
@@ -216,13 +218,21 @@ impl<const N: usize> ImplicitEuler<N> {
         for (i, r) in self.r[..n].iter_mut().enumerate() {
             *r = b.get(i).copied().unwrap_or(Vec3::ZERO);
         }
-        let it = self.cg(mesh, &state.pos[..n], h, tol);
+        let x = (&state.pos[..n], &state.vel[..n]);
+        let it = self.cg(mesh, x, (View::EMPTY, &mut MatrixFree), h, tol);
         (&self.delta[..n], it)
     }
 
     /// Solves `J u = b` by preconditioned CG from `u = 0`, for `b` in `self.r`, into
     /// `self.delta`. Returns the iterations run.
-    fn cg(&mut self, m: &Mesh<'_>, x: &[Vec3], h: f32, tol: f32) -> u16 {
+    fn cg(
+        &mut self,
+        m: &Mesh<'_>,
+        (x, v): (&[Vec3], &[Vec3]),
+        (coupling, op): (View<'_>, &mut dyn Operator),
+        h: f32,
+        tol: f32,
+    ) -> u16 {
         let n = x.len().min(m.node_count()).min(N);
         let fixed = self.settings().termination == Termination::FixedWork;
         // Preconditioner and masks.
@@ -233,18 +243,8 @@ impl<const N: usize> ImplicitEuler<N> {
         {
             *d = if *w == 0.0 { 0.0 } else { *mass };
         }
-        for s in m.springs() {
-            let add = h * s.damping() + h * h * s.stiffness();
-            for i in [s.i(), s.j()] {
-                if let Some(d) = self.diag.get_mut(i as usize) {
-                    if *d != 0.0 {
-                        *d += add;
-                    }
-                }
-            }
-        }
-        let (tets, terms) = (m.tetrahedra(), m.volume_terms());
-        crate::volume::add_diagonal(tets, terms, x, (h * h, h), &mut self.diag[..n]);
+        op.add_preconditioner(m, x, h, &mut self.diag[..n]);
+        coupling.add_diagonal((h * h, h), &mut self.diag[..n]);
         let inv = |d: f32| if d > 0.0 { 1.0 / d } else { 0.0 };
         let mut rz = 0.0;
         for (((u, r), p), d) in self.delta[..n]
@@ -266,7 +266,8 @@ impl<const N: usize> ImplicitEuler<N> {
                 break;
             }
             iterations += 1;
-            apply_jacobian(m, x, h, &self.p[..n], &mut self.q[..n], &self.diag[..n]);
+            let products = (&self.p[..n], &mut self.q[..n]);
+            apply_jacobian(m, (x, v), (coupling, &*op), h, products, &self.diag[..n]);
             let pq: f32 = self.p[..n]
                 .iter()
                 .zip(&self.q[..n])
@@ -314,9 +315,17 @@ impl<const N: usize> ImplicitEuler<N> {
 
     /// Residual `-g` into `self.r` at the state's present positions (velocities already set
     /// to the iterate); returns `|g|` (N).
-    fn residual(&mut self, mesh: &Mesh<'_>, loads: &dyn Load, m: &mut State<N>, h: f32) -> f32 {
+    fn residual(
+        &mut self,
+        mesh: &Mesh<'_>,
+        loads: &dyn Load,
+        coupling: View<'_>,
+        m: &mut State<N>,
+        h: f32,
+    ) -> f32 {
         m.compute_forces(mesh, loads);
         let n = m.node_count();
+        coupling.add_forces(&m.pos[..n], &m.vel[..n], &mut m.force[..n]);
         let mut norm2 = 0.0;
         for ((((r, v), v0), f), (mass, w)) in self.r[..n]
             .iter_mut()
@@ -336,39 +345,103 @@ impl<const N: usize> ImplicitEuler<N> {
     }
 }
 
-/// `q = J p` with `J = M + h D + h^2 K` at the present positions, with the volume terms'
-/// damping and the Gauss-Newton part of their stiffness ([`volume`](crate::volume)); rows of
-/// pinned nodes (`diag = 0`) are zero, so CG never moves them.
-fn apply_jacobian(m: &Mesh<'_>, x: &[Vec3], h: f32, p: &[Vec3], q: &mut [Vec3], diag: &[f32]) {
+/// How CG forms `(h D + h^2 K) p`: rebuilt from the positions in every product, or from a
+/// [`Jacobian`] assembled once a step.
+trait Operator {
+    /// Readies the products at positions `x` (m), step `h` (s).
+    fn prepare(&mut self, m: &Mesh<'_>, x: &[Vec3], h: f32);
+    /// `q += (h D + h^2 K) p` at the prepared positions `x`.
+    fn add(&self, m: &Mesh<'_>, x: &[Vec3], h: f32, p: &[Vec3], q: &mut [Vec3]);
+    /// The mesh's part of the Jacobi preconditioner (kg) into `diag`, pinned rows (0) left
+    /// at 0.
+    fn add_preconditioner(&self, m: &Mesh<'_>, x: &[Vec3], h: f32, diag: &mut [f32]);
+}
+
+/// The product rebuilt from the positions each time: no storage.
+struct MatrixFree;
+
+impl Operator for MatrixFree {
+    fn prepare(&mut self, _: &Mesh<'_>, _: &[Vec3], _: f32) {}
+
+    /// The estimate `m_i + sum_j (h c_ij + h^2 k_ij)` and the volume terms' diagonal.
+    fn add_preconditioner(&self, m: &Mesh<'_>, x: &[Vec3], h: f32, diag: &mut [f32]) {
+        for s in m.springs() {
+            let add = h * s.damping() + h * h * s.stiffness();
+            for i in [s.i(), s.j()] {
+                if let Some(d) = diag.get_mut(i as usize) {
+                    if *d != 0.0 {
+                        *d += add;
+                    }
+                }
+            }
+        }
+        let (tets, terms) = (m.tetrahedra(), m.volume_terms());
+        crate::volume::add_diagonal(tets, terms, x, (h * h, h), diag);
+    }
+
+    /// The springs' blocks ([`Spring::jacobian_products`]) and the volume terms' damping and
+    /// the Gauss-Newton part of their stiffness ([`volume`](crate::volume)).
+    fn add(&self, m: &Mesh<'_>, x: &[Vec3], h: f32, p: &[Vec3], q: &mut [Vec3]) {
+        let (ordinary, repulsive) = m.spring_runs();
+        let mut add = |s: &Spring, active: bool| {
+            let (i, j) = (s.i as usize, s.j as usize);
+            let (Some(xi), Some(xj), Some(pi), Some(pj)) = (x.get(i), x.get(j), p.get(i), p.get(j))
+            else {
+                return;
+            };
+            let d = *xj - *xi;
+            let (ku, du) = s.jacobian_products(d, *pj - *pi);
+            let f = (ku * (h * h) + du * h) * if active { 1.0 } else { 0.0 };
+            if let Some(qi) = q.get_mut(i) {
+                *qi -= f;
+            }
+            if let Some(qj) = q.get_mut(j) {
+                *qj += f;
+            }
+        };
+        for s in ordinary {
+            add(s, true);
+        }
+        for s in repulsive {
+            let d = x.get(s.j as usize).copied().unwrap_or(Vec3::ZERO)
+                - x.get(s.i as usize).copied().unwrap_or(Vec3::ZERO);
+            add(s, d.length_squared() < s.rest * s.rest);
+        }
+        crate::volume::add_jacobian_product(m.tetrahedra(), m.volume_terms(), x, p, (h * h, h), q);
+    }
+}
+
+impl<const M: usize, const S: usize, const T: usize> Operator for &mut Jacobian<M, S, T> {
+    fn prepare(&mut self, m: &Mesh<'_>, x: &[Vec3], h: f32) {
+        self.assemble(m, x, h);
+    }
+
+    fn add(&self, m: &Mesh<'_>, _: &[Vec3], _: f32, p: &[Vec3], q: &mut [Vec3]) {
+        self.add_product(m, p, q);
+    }
+
+    /// A third of the assembled node blocks' traces.
+    fn add_preconditioner(&self, _: &Mesh<'_>, _: &[Vec3], _: f32, diag: &mut [f32]) {
+        self.add_diagonal(diag);
+    }
+}
+
+/// `q = J p` with `J = M + h D + h^2 K` at the present positions `x` (and velocities, which
+/// say whether the coupling pushes), the mesh's part by `op` and the coupling's stiffness
+/// added; rows of pinned nodes (`diag = 0`) are zero, so CG never moves them.
+fn apply_jacobian(
+    m: &Mesh<'_>,
+    (x, v): (&[Vec3], &[Vec3]),
+    (coupling, op): (View<'_>, &dyn Operator),
+    h: f32,
+    (p, q): (&[Vec3], &mut [Vec3]),
+    diag: &[f32],
+) {
     for ((q, p), mass) in q.iter_mut().zip(p).zip(m.masses()) {
         *q = *p * *mass;
     }
-    let (ordinary, repulsive) = m.spring_runs();
-    let mut add = |s: &Spring, active: bool| {
-        let (i, j) = (s.i as usize, s.j as usize);
-        let (Some(xi), Some(xj), Some(pi), Some(pj)) = (x.get(i), x.get(j), p.get(i), p.get(j))
-        else {
-            return;
-        };
-        let d = *xj - *xi;
-        let (ku, du) = s.jacobian_products(d, *pj - *pi);
-        let f = (ku * (h * h) + du * h) * if active { 1.0 } else { 0.0 };
-        if let Some(qi) = q.get_mut(i) {
-            *qi -= f;
-        }
-        if let Some(qj) = q.get_mut(j) {
-            *qj += f;
-        }
-    };
-    for s in ordinary {
-        add(s, true);
-    }
-    for s in repulsive {
-        let d = x.get(s.j as usize).copied().unwrap_or(Vec3::ZERO)
-            - x.get(s.i as usize).copied().unwrap_or(Vec3::ZERO);
-        add(s, d.length_squared() < s.rest * s.rest);
-    }
-    crate::volume::add_jacobian_product(m.tetrahedra(), m.volume_terms(), x, p, (h * h, h), q);
+    op.add(m, x, h, p, q);
+    coupling.add_product(x, v, (h * h, h), p, q);
     for (q, d) in q.iter_mut().zip(diag) {
         if *d == 0.0 {
             *q = Vec3::ZERO;
@@ -376,11 +449,58 @@ fn apply_jacobian(m: &Mesh<'_>, x: &[Vec3], h: f32, p: &[Vec3], q: &mut [Vec3], 
     }
 }
 
-impl<const N: usize> Integrator<N> for ImplicitEuler<N> {
-    fn step(
+impl<const N: usize> ImplicitEuler<N> {
+    /// One step as [`Integrator::step`], with `coupling` inside the solve: its force in the
+    /// residual at each Newton iterate, its stiffness in the matrix
+    /// ([`contact::coupling`](crate::contact::coupling)). The coupling's force on the mesh at
+    /// the step's end, `coupling.force(state.positions(), state.velocities())`, is what the
+    /// step applied (backward Euler takes the forces at the end), so the device's force is its
+    /// opposite. A coupling node past the mesh's is refused with [`Error::IndexOutOfRange`]
+    /// before anything changes.
+    pub fn step_coupled<const G: usize>(
         &mut self,
         mesh: &Mesh<'_>,
         loads: &dyn Load,
+        m: &mut State<N>,
+        h: f32,
+        coupling: &ImplicitCoupling<G>,
+    ) -> Result<StepReport, Error> {
+        if !coupling.fits(mesh.node_count()) {
+            return Err(Error::IndexOutOfRange);
+        }
+        self.step_with(mesh, loads, (coupling.view(), &mut MatrixFree), m, h)
+    }
+
+    /// [`step_coupled`](Self::step_coupled) with the mesh's matrix assembled into `jacobian`
+    /// once a step, at the prediction `x_n + h v_n` ([`jacobian`](super::jacobian)): each
+    /// Newton iteration solves with it (a chord), against the residual and with the
+    /// coupling's stiffness at the iterate, by the same CG (preconditioned by the assembled
+    /// blocks' diagonal), for a fraction of the work: a product is a 3 x 3 multiply a node
+    /// and two an edge. Refused with
+    /// [`Error::Unconfigured`] before anything changes unless
+    /// [`Jacobian::set_up`](super::Jacobian::set_up) mapped this mesh.
+    pub fn step_assembled<const G: usize, const S: usize, const T: usize>(
+        &mut self,
+        mesh: &Mesh<'_>,
+        loads: &dyn Load,
+        m: &mut State<N>,
+        h: f32,
+        (coupling, jacobian): (&ImplicitCoupling<G>, &mut Jacobian<N, S, T>),
+    ) -> Result<StepReport, Error> {
+        if !jacobian.is_set_up_for(mesh) {
+            return Err(Error::Unconfigured);
+        }
+        if !coupling.fits(mesh.node_count()) {
+            return Err(Error::IndexOutOfRange);
+        }
+        self.step_with(mesh, loads, (coupling.view(), &mut { jacobian }), m, h)
+    }
+
+    fn step_with(
+        &mut self,
+        mesh: &Mesh<'_>,
+        loads: &dyn Load,
+        (coupling, op): (View<'_>, &mut dyn Operator),
         m: &mut State<N>,
         h: f32,
     ) -> Result<StepReport, Error> {
@@ -396,13 +516,17 @@ impl<const N: usize> Integrator<N> for ImplicitEuler<N> {
         }
         let inv_h = 1.0 / h;
         let mut report = StepReport::default();
-        let mut residual = self.residual(mesh, loads, m, h);
+        // The assembled matrix once a step, at the prediction: its Newton iterations are then
+        // chords, each with the residual (and the coupling's stiffness) where the iterate is.
+        op.prepare(mesh, &m.pos[..n], h);
+        let mut residual = self.residual(mesh, loads, coupling, m, h);
         for _ in 0..settings.newton_iterations {
             if !fixed && residual <= tol {
                 break;
             }
             report.newton_iterations += 1;
-            let cg = self.cg(mesh, &m.pos[..n], h, 0.1 * tol);
+            let x = (&m.pos[..n], &m.vel[..n]);
+            let cg = self.cg(mesh, x, (coupling, &mut *op), h, 0.1 * tol);
             report.cg_iterations += u32::from(cg);
             for (((x, v), u), w) in m.pos[..n]
                 .iter_mut()
@@ -415,11 +539,23 @@ impl<const N: usize> Integrator<N> for ImplicitEuler<N> {
                     *v = v.mul_add(*u, inv_h);
                 }
             }
-            residual = self.residual(mesh, loads, m, h);
+            residual = self.residual(mesh, loads, coupling, m, h);
         }
         report.residual = residual;
         m.finish_step()?;
         Ok(report)
+    }
+}
+
+impl<const N: usize> Integrator<N> for ImplicitEuler<N> {
+    fn step(
+        &mut self,
+        mesh: &Mesh<'_>,
+        loads: &dyn Load,
+        m: &mut State<N>,
+        h: f32,
+    ) -> Result<StepReport, Error> {
+        self.step_with(mesh, loads, (View::EMPTY, &mut MatrixFree), m, h)
     }
 
     fn safe_step(&self, _mesh: &Mesh<'_>, _state: &mut State<N>) -> Option<f32> {

@@ -27,6 +27,7 @@
 
 mod explicit_euler;
 pub mod implicit_euler;
+pub mod jacobian;
 mod pbd;
 pub mod position_based;
 mod position_verlet;
@@ -37,6 +38,7 @@ mod xpbd;
 
 pub use explicit_euler::ExplicitEuler;
 pub use implicit_euler::{ImplicitEuler, NewtonSettings, Termination};
+pub use jacobian::Jacobian;
 pub use pbd::{Pbd, PbdSettings};
 pub use position_verlet::PositionVerlet;
 pub use refined::{Explicit, Refined};

@@ -11,6 +11,7 @@ use springmesh_host_tests::golden::{
     self, ContactScenario, LobeScenario, SquareScenario, TetScenario, METHODS,
 };
 use springmesh_host_tests::haptic::{self, Haptic};
+use springmesh_host_tests::stiff;
 use springmesh_host_tests::surface::Lobe;
 
 /// Prints the golden hashes of every scenario and integrator, as host-tests/golden/hashes.txt holds them.
@@ -54,6 +55,11 @@ fn main() {
             println!("hash {scenario} {name} {hash:016x}");
         }
     }
+    let forces = haptic::proxy_forces(&mut h, 0, |_| ()).expect("proxy scenario failed");
+    println!("hash proxy_forces {} {forces:016x}", haptic::METHODS[0]);
+    let mut st: Box<stiff::Stiff> = Box::default();
+    let (hash, _) = stiff::run(&mut st).expect("stiff scenario failed");
+    println!("hash stiff implicit_euler {hash:016x}");
     let mut fx: Box<FixedScenario> = Box::default();
     for (name, method) in fixed_golden::METHODS {
         let h = fixed_golden::square(&mut fx, method).expect("fixed square scenario failed");

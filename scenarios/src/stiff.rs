@@ -1,0 +1,163 @@
+//! Real tissue at a haptic coupling: the coarse lobe baked at 30 kPa with the volume terms
+//! (Poisson's ratio 0.45), stepped implicitly at 10 ms with a 2 kN/m coupling inside the
+//! solve and its matrix assembled once a Newton iteration
+//! ([`ImplicitEuler::step_assembled`]), pressed 4 mm at its top through the proxy. No
+//! explicit step takes this mesh at 10 ms (its safe step is 50 us) nor this coupling at any
+//! step near it. Host and firmware print its hash (`hash stiff implicit_euler`); the firmware
+//! counts its step.
+
+use springmesh::contact::{Boundary, ImplicitCoupling, ProxySettings};
+use springmesh::mesh::Mesh;
+use springmesh::{
+    Error, ImplicitEuler, Jacobian, Loads, NewtonSettings, Probe, ProbeSettings, State, Tool, Vec3,
+};
+
+/// The coarse lobe at 30 kPa with the volume terms, baked by the `bake` command.
+#[path = "../data/lobe_stiff_baked.rs"]
+pub mod lobe_stiff;
+
+/// The mesh step (s).
+pub const DT: f32 = 0.01;
+/// Steps of the scenario: 0.5 s down 4 mm, 0.5 s held.
+pub const STEPS: u32 = 100;
+/// The coupling's stiffness (N/m): a desktop haptic device's wall.
+pub const COUPLING: f32 = 2000.0;
+/// Two Newton iterations of 8 CG iterations, fixed work: the second Newton iteration puts the
+/// pushing-only contact right where the first one's prediction had it let go.
+pub const SETTINGS: NewtonSettings = NewtonSettings::new(2, 8);
+/// Room for the proxy's widest patch on this surface (the baker's 18).
+pub const G: usize = 24;
+/// The tool's radius (m).
+pub const TOOL_RADIUS: f32 = 0.004;
+/// How far the tool presses in (m).
+pub const DEPTH: f32 = 0.004;
+/// The lobe's top at rest (m).
+const TOP: f32 = 0.016;
+
+/// The scenario's storage, built in place (a `static` in the firmware).
+pub struct Stiff {
+    /// The state.
+    pub state: State<{ lobe_stiff::NODES }>,
+    /// Gravity.
+    pub loads: Loads<0>,
+    /// The proxy: its contact and patch (its own explicit coupling is not applied).
+    pub probe: Probe<G>,
+    /// The contact of this step, in the solve.
+    pub coupling: ImplicitCoupling<G>,
+    implicit: ImplicitEuler<{ lobe_stiff::NODES }>,
+    jacobian: Jacobian<{ lobe_stiff::NODES }, { lobe_stiff::SPRINGS }, { lobe_stiff::TETRAHEDRA }>,
+    boundary: Option<Boundary<'static>>,
+    last: Option<Vec3>,
+}
+
+impl Default for Stiff {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Stiff {
+    /// Empty storage.
+    pub const fn new() -> Self {
+        Stiff {
+            state: State::new(),
+            loads: Loads::new(),
+            probe: Probe::new(),
+            coupling: ImplicitCoupling::new(),
+            implicit: ImplicitEuler::new(),
+            jacobian: Jacobian::new(),
+            boundary: None,
+            last: None,
+        }
+    }
+
+    /// The lobe at rest under gravity, the proxy on its baked boundary.
+    pub fn set_up(&mut self, mesh: &Mesh<'_>) -> Result<(), Error> {
+        self.boundary = Some(Boundary::new(
+            &lobe_stiff::BOUNDARY,
+            &lobe_stiff::BOUNDARY_NEIGHBOURS,
+            mesh,
+        )?);
+        self.state.reset(mesh)?;
+        self.loads.set_gravity(Vec3::new(0.0, 0.0, -9.81))?;
+        self.implicit.set_settings(SETTINGS)?;
+        self.jacobian.set_up(mesh)?;
+        self.coupling.clear();
+        self.last = None;
+        // The probe is configured for its contact alone: its own coupling, checked against
+        // an explicit step, is never applied, so a short step and a soft spring pass.
+        let own = ProbeSettings {
+            stiffness: 1.0,
+            damping: 0.0,
+            max_force: 10.0,
+            max_slew: 10.0,
+            dt: 1.0e-6,
+            device_dt: DT,
+        };
+        self.probe.set_proxy(ProxySettings::DEFAULT)?;
+        self.probe.configure(own, mesh, &mut self.state)?;
+        Ok(())
+    }
+
+    /// The tool at step `k`: from 1 mm above the top down 4 mm into it over 50 steps, then
+    /// held.
+    pub fn tool(k: u32) -> Tool {
+        let down = (k as f32 / 50.0).min(1.0);
+        Tool {
+            position: Vec3::new(
+                0.0,
+                0.0,
+                TOP + 1.0e-3 + TOOL_RADIUS - (DEPTH + 1.0e-3) * down,
+            ),
+            radius: TOOL_RADIUS,
+        }
+    }
+
+    /// The proxy's contact for the tool at step `k`, into the coupling.
+    pub fn touch(&mut self, mesh: &Mesh<'_>, k: u32) -> Result<(), Error> {
+        let tool = Self::tool(k);
+        let Some(b) = &self.boundary else {
+            return Err(Error::Unconfigured);
+        };
+        self.probe.surface_tick(mesh, b, &self.state, tool)?;
+        let v = self
+            .last
+            .map_or(Vec3::ZERO, |p| (tool.position - p) * (1.0 / DT));
+        self.last = Some(tool.position);
+        self.probe
+            .implicit_coupling(&self.state, tool, v, (COUPLING, 0.0), &mut self.coupling)
+    }
+
+    /// One mesh step of [`DT`] with the coupling in the solve: the device force (N), the
+    /// opposite of the coupling's force on the mesh at the step's end.
+    pub fn step(&mut self, mesh: &Mesh<'_>) -> Result<Vec3, Error> {
+        let system = (&self.coupling, &mut self.jacobian);
+        self.implicit
+            .step_assembled(mesh, &self.loads, &mut self.state, DT, system)?;
+        Ok(-self
+            .coupling
+            .force(self.state.positions(), self.state.velocities()))
+    }
+}
+
+/// The scenario from rest: [`STEPS`] steps of touch and step; the hash of every device force
+/// and then the final state (FNV-1a over their bits), and the last device force (N).
+pub fn run(s: &mut Stiff) -> Result<(u64, Vec3), Error> {
+    let mesh = lobe_stiff::MESH.mesh()?;
+    s.set_up(&mesh)?;
+    let mut hash = crate::golden::FNV_OFFSET;
+    let mut f = Vec3::ZERO;
+    for k in 0..STEPS {
+        s.touch(&mesh, k)?;
+        f = s.step(&mesh)?;
+        hash = crate::golden::fnv1a_more(hash, [f.x, f.y, f.z].map(f32::to_bits).into_iter());
+    }
+    let words = s
+        .state
+        .positions()
+        .iter()
+        .chain(s.state.velocities())
+        .flat_map(|v| [v.x, v.y, v.z])
+        .map(f32::to_bits);
+    Ok((crate::golden::fnv1a_more(hash, words), f))
+}

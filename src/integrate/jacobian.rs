@@ -1,0 +1,254 @@
+//! The implicit step's matrix `h D + h^2 K`, assembled once a step into 3 x 3
+//! blocks, one a node and one an edge, instead of rebuilt inside every conjugate-gradient
+//! product.
+//!
+//! The matrix-free product ([`ImplicitEuler`](super::ImplicitEuler)'s default) takes a square
+//! root and a division a spring, and a tetrahedron's gradients, in every CG iteration: most of
+//! a step's work. At fixed positions the matrix is sparse with the mesh's own pattern: a block
+//! on each node and one on each edge, and every tetrahedron edge carries a spring. So a
+//! spring adds its `B = a I + b n n^T` (`a = h^2 k (1 - l0/l)^+`, `b = h^2 k l0/l + h c`) to
+//! its two nodes' blocks and `-B` to its edge's; a tetrahedron its `c g_a g_b^T` to its four
+//! nodes' and six edges' blocks (its edges found once, by [`Jacobian::set_up`]). A CG product
+//! is then a 3 x 3 multiply a node and two an edge: loads, multiplies and adds. The caller
+//! owns the storage, sized by the mesh's capacities: `24 N + 36 S + 12 T` bytes.
+
+use crate::error::{Capacity, Error};
+use crate::math::{sqrt, Vec3};
+use crate::mesh::Mesh;
+use crate::spring::MIN_LENGTH;
+use crate::volume::gradients;
+
+/// A tetrahedron's corner pairs, in the order of its edge map.
+const PAIRS: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+
+/// The assembled matrix of a mesh of up to `N` nodes, `S` springs and `T` tetrahedra, for
+/// [`ImplicitEuler::step_assembled`](super::ImplicitEuler::step_assembled).
+#[derive(Clone)]
+pub struct Jacobian<const N: usize, const S: usize, const T: usize> {
+    /// A node's block (kg), symmetric: `xx yy zz xy xz yz`.
+    nodes: [[f32; 6]; N],
+    /// An edge's block (kg), row-major: spring `(i, j)`'s `J_ij`; `J_ji` is its transpose.
+    edges: [[f32; 9]; S],
+    /// A tetrahedron's six edges (in [`PAIRS`]' order) as spring indices; the high bit set
+    /// where the spring runs from the pair's second corner to its first.
+    map: [[u16; 6]; T],
+    /// The node, spring and tetrahedron counts of the mesh [`set_up`](Self::set_up) mapped.
+    mapped: Option<(usize, usize, usize)>,
+}
+
+impl<const N: usize, const S: usize, const T: usize> Default for Jacobian<N, S, T> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// The high bit of an edge map entry: the spring runs the other way.
+const FLIP: u16 = 0x8000;
+
+impl<const N: usize, const S: usize, const T: usize> Jacobian<N, S, T> {
+    /// Empty storage. `const`, so that it can be a `static`.
+    pub const fn new() -> Self {
+        Jacobian {
+            nodes: [[0.0; 6]; N],
+            edges: [[0.0; 9]; S],
+            map: [[0; 6]; T],
+            mapped: None,
+        }
+    }
+
+    /// Finds each tetrahedron's six edges among the mesh's springs: set-up work, once a mesh
+    /// (`O(T S)`, a scan of the springs an edge). Refused, and the storage left unmapped, with
+    /// [`Error::CapacityExceeded`] where the mesh does not fit, or [`Error::MissingEdge`] where
+    /// a tetrahedron's edge has no spring (the builders and the baker put one on every edge),
+    /// or more than `2^15` springs.
+    pub fn set_up(&mut self, mesh: &Mesh<'_>) -> Result<(), Error> {
+        self.mapped = None;
+        let springs = mesh.springs();
+        if mesh.node_count() > N {
+            return Err(Error::CapacityExceeded(Capacity::Nodes));
+        }
+        if springs.len() > S || springs.len() >= FLIP as usize {
+            return Err(Error::CapacityExceeded(Capacity::Springs));
+        }
+        if mesh.tetrahedra().len() > T {
+            return Err(Error::CapacityExceeded(Capacity::Tetrahedra));
+        }
+        for (t, map) in mesh.tetrahedra().iter().zip(&mut self.map) {
+            for ((a, b), entry) in PAIRS.iter().zip(map.iter_mut()) {
+                let (na, nb) = (t.nodes[*a], t.nodes[*b]);
+                let found = springs
+                    .iter()
+                    .position(|s| (s.i == na && s.j == nb) || (s.i == nb && s.j == na));
+                let Some(k) = found else {
+                    return Err(Error::MissingEdge);
+                };
+                let flip = springs.get(k).is_some_and(|s| s.i == nb);
+                *entry = k as u16 | if flip { FLIP } else { 0 };
+            }
+        }
+        self.mapped = Some((mesh.node_count(), springs.len(), mesh.tetrahedra().len()));
+        Ok(())
+    }
+
+    /// Whether [`set_up`](Self::set_up) mapped a mesh of `mesh`'s counts.
+    pub(crate) fn is_set_up_for(&self, mesh: &Mesh<'_>) -> bool {
+        self.mapped
+            == Some((
+                mesh.node_count(),
+                mesh.springs().len(),
+                mesh.tetrahedra().len(),
+            ))
+    }
+
+    /// Assembles `h D + h^2 K` of `mesh` at positions `x` (m), `h` in s: the springs' blocks
+    /// (a repulsive spring's only while it is compressed) and the volume terms' Gauss-Newton
+    /// part, as the matrix-free product has them.
+    pub(crate) fn assemble(&mut self, mesh: &Mesh<'_>, x: &[Vec3], h: f32) {
+        for b in self.nodes.iter_mut() {
+            *b = [0.0; 6];
+        }
+        let (ordinary, _) = mesh.spring_runs();
+        let repulsive_from = ordinary.len();
+        for (k, (s, e)) in mesh.springs().iter().zip(&mut self.edges).enumerate() {
+            let xi = x.get(s.i as usize).copied().unwrap_or(Vec3::ZERO);
+            let xj = x.get(s.j as usize).copied().unwrap_or(Vec3::ZERO);
+            let d = xj - xi;
+            let l2 = d.length_squared();
+            let l = sqrt(l2);
+            let inv_l = if l > MIN_LENGTH { 1.0 / l } else { 0.0 };
+            let ratio = s.rest * inv_l;
+            let lateral = if ratio < 1.0 { 1.0 - ratio } else { 0.0 };
+            let on = if k < repulsive_from || l2 < s.rest * s.rest {
+                1.0
+            } else {
+                0.0
+            };
+            let a = h * h * s.k * lateral * on;
+            let b = (h * h * s.k * ratio + h * s.c) * on;
+            let n = d * inv_l;
+            let block = symmetric(n * b, n, a);
+            for i in [s.i, s.j] {
+                if let Some(nb) = self.nodes.get_mut(i as usize) {
+                    add_symmetric(nb, block);
+                }
+            }
+            let [xx, yy, zz, xy, xz, yz] = block;
+            *e = [-xx, -xy, -xz, -xy, -yy, -yz, -xz, -yz, -zz];
+        }
+        let terms = mesh.volume_terms();
+        for ((t, term), map) in mesh.tetrahedra().iter().zip(terms).zip(&self.map) {
+            let [a, b, c, d] = t.nodes.map(usize::from);
+            let (Some(xa), Some(xb), Some(xc), Some(xd)) = (x.get(a), x.get(b), x.get(c), x.get(d))
+            else {
+                continue;
+            };
+            let (_, g) = gradients([*xa, *xb, *xc, *xd]);
+            let k = (h * h * term.stiffness + h * term.damping) / (36.0 * t.rest_volume);
+            let root = sqrt(if k > 0.0 { k } else { 0.0 });
+            let w = g.map(|ga| ga * root);
+            for (&i, wa) in t.nodes.iter().zip(&w) {
+                if let Some(nb) = self.nodes.get_mut(i as usize) {
+                    add_symmetric(nb, symmetric(*wa, *wa, 0.0));
+                }
+            }
+            for ((p, q), entry) in PAIRS.iter().zip(map) {
+                let (first, second) = if entry & FLIP == 0 {
+                    (w[*p], w[*q])
+                } else {
+                    (w[*q], w[*p])
+                };
+                if let Some(e) = self.edges.get_mut((entry & !FLIP) as usize) {
+                    add_outer(e, first, second);
+                }
+            }
+        }
+    }
+
+    /// `q += (h D + h^2 K) p`, from the last [`assemble`](Self::assemble) of `mesh`.
+    pub(crate) fn add_product(&self, mesh: &Mesh<'_>, p: &[Vec3], q: &mut [Vec3]) {
+        for ((qi, pi), b) in q.iter_mut().zip(p).zip(&self.nodes) {
+            let [xx, yy, zz, xy, xz, yz] = *b;
+            *qi += Vec3::new(
+                xx * pi.x + xy * pi.y + xz * pi.z,
+                xy * pi.x + yy * pi.y + yz * pi.z,
+                xz * pi.x + yz * pi.y + zz * pi.z,
+            );
+        }
+        for (s, e) in mesh.springs().iter().zip(&self.edges) {
+            let (i, j) = (s.i as usize, s.j as usize);
+            let (Some(pi), Some(pj)) = (p.get(i).copied(), p.get(j).copied()) else {
+                continue;
+            };
+            let [a, b, c, d, f, g, k, l, m] = *e;
+            if let Some(qi) = q.get_mut(i) {
+                *qi += Vec3::new(
+                    a * pj.x + b * pj.y + c * pj.z,
+                    d * pj.x + f * pj.y + g * pj.z,
+                    k * pj.x + l * pj.y + m * pj.z,
+                );
+            }
+            if let Some(qj) = q.get_mut(j) {
+                *qj += Vec3::new(
+                    a * pi.x + d * pi.y + k * pi.z,
+                    b * pi.x + f * pi.y + l * pi.z,
+                    c * pi.x + g * pi.y + m * pi.z,
+                );
+            }
+        }
+    }
+
+    /// A third of each node block's trace (kg) into `diag`, where the entry is not a pinned
+    /// node's 0: the assembled matrix's part of the Jacobi preconditioner.
+    pub(crate) fn add_diagonal(&self, diag: &mut [f32]) {
+        for (d, b) in diag.iter_mut().zip(&self.nodes) {
+            if *d != 0.0 {
+                *d += (b[0] + b[1] + b[2]) / 3.0;
+            }
+        }
+    }
+}
+
+/// `b += s`, both `xx yy zz xy xz yz`.
+#[inline(always)]
+fn add_symmetric(b: &mut [f32; 6], s: [f32; 6]) {
+    b[0] += s[0];
+    b[1] += s[1];
+    b[2] += s[2];
+    b[3] += s[3];
+    b[4] += s[4];
+    b[5] += s[5];
+}
+
+/// `e += u v^T`, row-major.
+#[inline(always)]
+fn add_outer(e: &mut [f32; 9], u: Vec3, v: Vec3) {
+    e[0] += u.x * v.x;
+    e[1] += u.x * v.y;
+    e[2] += u.x * v.z;
+    e[3] += u.y * v.x;
+    e[4] += u.y * v.y;
+    e[5] += u.y * v.z;
+    e[6] += u.z * v.x;
+    e[7] += u.z * v.y;
+    e[8] += u.z * v.z;
+}
+
+/// `u v^T + s I`, for `u` parallel to `v`, as `xx yy zz xy xz yz`.
+#[inline(always)]
+fn symmetric(u: Vec3, v: Vec3, s: f32) -> [f32; 6] {
+    [
+        u.x * v.x + s,
+        u.y * v.y + s,
+        u.z * v.z + s,
+        u.x * v.y,
+        u.x * v.z,
+        u.y * v.z,
+    ]
+}
+
+crate::summary::summary!("Jacobian", impl[const N: usize, const S: usize, const T: usize] Jacobian<N, S, T>, |j| {
+    nodes: N,
+    springs: S,
+    tetrahedra: T,
+    set_up: j.mapped.is_some(),
+});
