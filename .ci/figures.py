@@ -11,7 +11,8 @@ and fails when a quoted line is no longer printed. A quoted line matches an outp
 it is part of it (a test harness may print its progress before it), or, with `...` in it,
 when its pieces appear in that line in order.
 
-    python3 .ci/figures.py [FILE ...]      (from anywhere; default: README.md and docs/*.md)
+    python3 .ci/figures.py [FILE ...]      (from anywhere; default: README.md, docs/*.md, and
+                                            the README.md of the examples and of web/)
 """
 import pathlib
 import re
@@ -19,7 +20,12 @@ import subprocess
 import sys
 
 root = pathlib.Path(__file__).resolve().parent.parent
-files = [pathlib.Path(f) for f in sys.argv[1:]] or [root / "README.md", *sorted((root / "docs").glob("*.md"))]
+files = [pathlib.Path(f) for f in sys.argv[1:]] or [
+    root / "README.md",
+    *sorted((root / "docs").glob("*.md")),
+    *sorted(root.glob("examples/*/README.md")),
+    root / "web" / "README.md",
+]
 marker = re.compile(r"^<!-- output: (.+) -->$")
 
 
