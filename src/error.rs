@@ -38,7 +38,8 @@ pub enum Param {
     Iterations,
     /// A solver tolerance.
     Tolerance,
-    /// An XPBD compliance (m/N) or PBD constraint slack (1).
+    /// An XPBD compliance (m/N), PBD constraint slack (1) or a local contact's compliance
+    /// (m/N).
     Compliance,
     /// A mesh dimension (number of nodes or cells along an axis).
     Dimension,

@@ -63,6 +63,8 @@
 //!   Cortex-M4F.
 //! - [`stability`]: safe step bounds (Gershgorin) for each integrator and for a haptic
 //!   coupling.
+//! - [`force_limit`]: the range of a force limit and the clamps that keep a force within it,
+//!   below the probe and the port, which both apply them.
 //! - [`probe`]: the haptic tool: tool position in, a bounded force out, every tick; it
 //!   touches the nodes or, through [`contact`], the surface between them.
 //! - [`port`]: the probe's device port: a passivity observer and controller that keep the
@@ -130,6 +132,7 @@ pub struct ReproductionDoctests;
 pub mod contact;
 pub mod error;
 pub mod fixed;
+pub mod force_limit;
 pub mod integrate;
 pub mod lengths;
 pub mod load;

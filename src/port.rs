@@ -33,8 +33,8 @@
 //! divisions more and the limits when the damper acts.
 
 use crate::error::{non_negative, Error, Param};
+use crate::force_limit::{clamp, l1, limit};
 use crate::math::Vec3;
-use crate::probe::{clamp, l1, limit};
 
 /// The longest delay (ticks) the observer follows.
 pub const MAX_DELAY: usize = 2;

@@ -65,6 +65,7 @@ use crate::contact::boundary::Boundary;
 use crate::contact::coupling::{CouplingContact, ImplicitCoupling};
 use crate::contact::proxy::{self, Anchor, Contact, ProxySettings};
 use crate::error::{finite_vec, non_negative, positive, Error, Param};
+use crate::force_limit::{clamp, l1, limit, LIMIT_RANGE};
 use crate::load::Load;
 use crate::math::Vec3;
 use crate::mesh::Mesh;
@@ -73,11 +74,6 @@ use crate::spring::MIN_LENGTH;
 use crate::stability::{max_coupling_step, max_coupling_stiffness};
 use crate::state::State;
 use heapless::Vec;
-
-/// The force and slew limits (N) a probe accepts. Below 1e-18 N a force's squared length is
-/// no longer a normal `f32`, and a limit could not be applied; above 1e18 N a force within it
-/// could not be measured. A device's limit is some newtons.
-pub const LIMIT_RANGE: (f32, f32) = (1.0e-18, 1.0e18);
 
 /// How the tool holds the mesh.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -820,11 +816,6 @@ impl<const G: usize> Probe<G> {
 /// are scaled down to it.
 const SPREAD: f32 = 4.0;
 
-/// `|x| + |y| + |z|`: a bound on a vector's length that needs no square root.
-pub(crate) fn l1(v: Vec3) -> f32 {
-    v.x.abs() + v.y.abs() + v.z.abs()
-}
-
 impl<const G: usize> Probe<G> {
     /// The surface contact's force on the mesh (N), to share by the coupled nodes' shares:
     /// against the contact point as the corners now lie (a fast tick's tool moves, its nodes
@@ -896,36 +887,6 @@ fn inside<'a, const N: usize>(
             (d.length_squared() < r2 && *w != 0.0).then_some((i as u16, d))
         })
 }
-
-/// `v` within `max` in length, never an ulp over: a device must never see more than its
-/// limit.
-pub(crate) fn limit(v: Vec3, max: f32) -> Vec3 {
-    let limited = clamp(v, max);
-    let len = limited.length();
-    if len > max {
-        limited * (max / len * (1.0 - f32::EPSILON))
-    } else {
-        limited
-    }
-}
-
-/// `v` brought down to length `limit` when longer. A finite `v` whose squared length
-/// overflows is measured at 2^-100 of its size; a non-finite one gives NaN, which the tick
-/// refuses.
-pub(crate) fn clamp(v: Vec3, limit: f32) -> Vec3 {
-    let len = v.length();
-    if len <= limit {
-        v
-    } else if len.is_finite() {
-        v * (limit / len)
-    } else {
-        let w = v * TINY;
-        w * (limit / w.length())
-    }
-}
-
-/// 2^-100, exact.
-const TINY: f32 = 7.888_609_e-31;
 
 fn check_tool(tool: Tool) -> Result<(), Error> {
     finite_vec(tool.position, Param::Position)?;

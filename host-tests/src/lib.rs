@@ -13,6 +13,7 @@ pub mod equilibrium;
 pub mod experiments;
 pub mod forces;
 pub mod lattice;
+pub mod multirate;
 pub mod reference;
 pub mod report;
 pub mod scenario;

@@ -16,6 +16,19 @@ pub const B: usize = 2048;
 /// The tool's radius (m), as the haptic loop's.
 pub const RADIUS: f32 = crate::haptic::TOOL_RADIUS;
 
+/// Points of a 3 mm grid within 12.4 mm of the top's axis (57 points).
+pub fn grid() -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for i in -4i32..=4 {
+        for j in -4i32..=4 {
+            if i * i + j * j <= 17 {
+                out.push((i as f64 * 3e-3, j as f64 * 3e-3));
+            }
+        }
+    }
+    out
+}
+
 /// The boundary of a baked mesh's tetrahedra.
 pub fn boundary_of(mesh: &Mesh<'_>) -> Box<BoundaryBuffer<B>> {
     let nodes: Vec<[f32; 3]> = mesh

@@ -6,20 +6,7 @@
 use springmesh::contact::{Boundary, BoundaryBuffer};
 use springmesh::mesh::{Split, TetBox, TetSource};
 use springmesh::{Error, Material, Tool, Vec3};
-use springmesh_host_tests::surface::{distance, press, static_press, Lobe, Sample, RADIUS};
-
-/// Points of a 3 mm grid within 12.4 mm of the top's axis (57 points).
-fn grid() -> Vec<(f64, f64)> {
-    let mut out = Vec::new();
-    for i in -4i32..=4 {
-        for j in -4i32..=4 {
-            if i * i + j * j <= 17 {
-                out.push((i as f64 * 3e-3, j as f64 * 3e-3));
-            }
-        }
-    }
-    out
-}
+use springmesh_host_tests::surface::{distance, grid, press, static_press, Lobe, Sample, RADIUS};
 
 /// Centroids, edge midpoints and corners of the boundary triangles of the top (every corner
 /// above z = 12 mm at rest), in (x, y).

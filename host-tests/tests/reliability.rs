@@ -276,7 +276,7 @@ impl Gen {
     /// A positive value from the edges of what settings accept and beyond: the probe's
     /// limit range, the smallest and largest floats, and the ordinary range.
     fn extreme(&mut self) -> f32 {
-        use springmesh::probe::LIMIT_RANGE;
+        use springmesh::force_limit::LIMIT_RANGE;
         const EDGES: [f32; 8] = [
             LIMIT_RANGE.0,
             LIMIT_RANGE.1,
@@ -1054,8 +1054,8 @@ fn reliability_force_limits_too_small_to_apply_are_refused() {
     }
     // The smallest accepted limits are applied: a 1 mm press stays within them.
     let (max_force, max_slew) = (
-        springmesh::probe::LIMIT_RANGE.0,
-        springmesh::probe::LIMIT_RANGE.0,
+        springmesh::force_limit::LIMIT_RANGE.0,
+        springmesh::force_limit::LIMIT_RANGE.0,
     );
     let settings = springmesh::ProbeSettings::new(100.0, 0.01, max_force, max_slew, 1e-4);
     let mut probe: springmesh::Probe<4> = m.new_probe(settings).unwrap();

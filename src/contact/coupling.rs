@@ -21,8 +21,8 @@
 //! [`ImplicitEuler::step_coupled`]: crate::integrate::ImplicitEuler::step_coupled
 
 use crate::error::{finite_vec, non_negative, positive, Capacity, Error, Param};
+use crate::force_limit::LIMIT_RANGE;
 use crate::math::Vec3;
-use crate::probe::LIMIT_RANGE;
 use crate::state::State;
 
 /// A node of the coupling's patch.
@@ -153,24 +153,7 @@ impl<const G: usize> ImplicitCoupling<G> {
         if patch.len() > G {
             return Err(Error::CapacityExceeded(Capacity::Coupling));
         }
-        for v in [
-            contact.point,
-            contact.normal,
-            contact.anchor,
-            contact.anchor_velocity,
-        ] {
-            finite_vec(v, Param::Position)?;
-        }
-        non_negative(contact.stiffness, Param::Stiffness)?;
-        non_negative(contact.damping, Param::Damping)?;
-        positive(contact.max_force, Param::Limit)?;
-        if !(LIMIT_RANGE.0..=LIMIT_RANGE.1).contains(&contact.max_force) {
-            return Err(Error::OutOfRange(Param::Limit));
-        }
-        let length = contact.normal.length();
-        if length <= 0.0 || !length.is_finite() {
-            return Err(Error::OutOfRange(Param::Position));
-        }
+        let contact = checked(contact)?;
         let mut total = 0.0;
         for &(i, s) in patch {
             non_negative(s, Param::Weight)?;
@@ -197,10 +180,7 @@ impl<const G: usize> ImplicitCoupling<G> {
             };
         }
         self.len = patch.len();
-        self.contact = CouplingContact {
-            normal: contact.normal * (1.0 / length),
-            ..contact
-        };
+        self.contact = contact;
         Ok(())
     }
 
@@ -225,14 +205,31 @@ impl<const G: usize> ImplicitCoupling<G> {
     /// normal: positive while a tool whose deepest point is `anchor` is clear of the surface,
     /// negative while it presses in.
     pub fn clearance(&self, x: &[Vec3], anchor: Vec3) -> f32 {
-        let c = self.contact;
-        let mut point = c.point;
+        self.contact.normal.dot(anchor - self.point(x))
+    }
+
+    /// The contact point (m) with the nodes at `x`: where it was set, moved by its patch's
+    /// displacement since.
+    pub fn point(&self, x: &[Vec3]) -> Vec3 {
+        let mut point = self.contact.point;
         for s in self.shares() {
             if let Some(xi) = x.get(s.node as usize) {
                 point += (*xi - s.start) * s.share;
             }
         }
-        c.normal.dot(anchor - point)
+        point
+    }
+
+    /// The contact point's velocity (m/s) with the nodes moving at `v`: its patch's, by the
+    /// shares.
+    pub fn point_velocity(&self, v: &[Vec3]) -> Vec3 {
+        let mut velocity = Vec3::ZERO;
+        for s in self.shares() {
+            if let Some(vi) = v.get(s.node as usize) {
+                velocity += *vi * s.share;
+            }
+        }
+        velocity
     }
 
     /// The patch.
@@ -266,6 +263,34 @@ impl<const G: usize> ImplicitCoupling<G> {
             contact: &self.contact,
         }
     }
+}
+
+/// `contact` with its normal normalised, or the refusal of [`ImplicitCoupling::set`] for a
+/// value not finite or negative, a normal of zero length, or a force limit outside
+/// [`LIMIT_RANGE`].
+pub(crate) fn checked(contact: CouplingContact) -> Result<CouplingContact, Error> {
+    for v in [
+        contact.point,
+        contact.normal,
+        contact.anchor,
+        contact.anchor_velocity,
+    ] {
+        finite_vec(v, Param::Position)?;
+    }
+    non_negative(contact.stiffness, Param::Stiffness)?;
+    non_negative(contact.damping, Param::Damping)?;
+    positive(contact.max_force, Param::Limit)?;
+    if !(LIMIT_RANGE.0..=LIMIT_RANGE.1).contains(&contact.max_force) {
+        return Err(Error::OutOfRange(Param::Limit));
+    }
+    let length = contact.normal.length();
+    if length <= 0.0 || !length.is_finite() {
+        return Err(Error::OutOfRange(Param::Position));
+    }
+    Ok(CouplingContact {
+        normal: contact.normal * (1.0 / length),
+        ..contact
+    })
 }
 
 /// A coupling of any capacity, lent to the step: every slot, used or not.

@@ -16,12 +16,16 @@
 //!   to zero. A probe needs room for the surface's
 //!   [`widest_patch`](Boundary::widest_patch);
 //! - [`coupling`]: the same contact as a stiffness inside the implicit step's solve, for
-//!   couplings far stiffer than an explicit step takes.
+//!   couplings far stiffer than an explicit step takes;
+//! - [`local`]: what a mesh step leaves the haptic loop, the contact's free point and the
+//!   mesh's compliance there, so that the device's ticks run faster than the mesh's steps.
 
 pub mod boundary;
 pub mod coupling;
+pub mod local;
 pub mod proxy;
 
 pub use boundary::{Boundary, BoundaryBuffer, NO_NEIGHBOUR};
 pub use coupling::{CouplingContact, ImplicitCoupling, Share};
+pub use local::LocalContact;
 pub use proxy::{Anchor, Contact, ProxySettings};

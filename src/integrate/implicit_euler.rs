@@ -223,6 +223,41 @@ impl<const N: usize> ImplicitEuler<N> {
         (&self.delta[..n], it)
     }
 
+    /// The mesh's compliance (m/N) at `coupling`'s contact point along its normal: how far
+    /// the point gives over a step of `h` (s) under 1 N pushed in there, `h^2 s^T J^-1 s`
+    /// with `J = M + h D + h^2 K` the step's own matrix at the state's present positions (the
+    /// coupling's stiffness left out: the haptic loop puts it in series). Solved by the
+    /// step's CG, the settings' CG cap and termination applying; an empty coupling gives 0
+    /// after the same work. For a step of soft tissue at 10 ms, `h^2 K` outweighs `M`, and
+    /// this is nearly the static compliance; at a small step, the mass's share shows.
+    pub fn compliance<const G: usize>(
+        &mut self,
+        mesh: &Mesh<'_>,
+        state: &State<N>,
+        h: f32,
+        coupling: &ImplicitCoupling<G>,
+    ) -> f32 {
+        let n = state.node_count().min(mesh.node_count());
+        let normal = coupling.contact().normal;
+        for r in &mut self.r[..n] {
+            *r = Vec3::ZERO;
+        }
+        for s in coupling.shares() {
+            if let Some(r) = self.r[..n].get_mut(s.node as usize) {
+                *r += normal * (h * h * s.share);
+            }
+        }
+        let x = (&state.pos[..n], &state.vel[..n]);
+        self.cg(mesh, x, (View::EMPTY, &mut MatrixFree), h, 0.0);
+        coupling.shares().iter().fold(0.0, |w, s| {
+            let u = self.delta[..n]
+                .get(s.node as usize)
+                .copied()
+                .unwrap_or(Vec3::ZERO);
+            w + s.share * normal.dot(u)
+        })
+    }
+
     /// Solves `J u = b` by preconditioned CG from `u = 0`, for `b` in `self.r`, into
     /// `self.delta`. Returns the iterations run.
     fn cg(
