@@ -2,12 +2,23 @@
 //! clamps that bring a force within one, never an ulp over. Below both the probe's stages and
 //! the device port, which share them.
 
+use crate::error::{positive, Error, Param};
 use crate::math::Vec3;
 
 /// The force and slew limits (N) a probe accepts. Below 1e-18 N a force's squared length is
 /// no longer a normal `f32`, and a limit could not be applied; above 1e18 N a force within it
 /// could not be measured. A device's limit is some newtons.
 pub const LIMIT_RANGE: (f32, f32) = (1.0e-18, 1.0e18);
+
+/// Refuses a limit (N) <= 0 or non-finite ([`Param::Limit`]), or outside [`LIMIT_RANGE`]
+/// ([`Error::OutOfRange`]).
+pub(crate) fn check_limit(limit: f32) -> Result<(), Error> {
+    positive(limit, Param::Limit)?;
+    if !(LIMIT_RANGE.0..=LIMIT_RANGE.1).contains(&limit) {
+        return Err(Error::OutOfRange(Param::Limit));
+    }
+    Ok(())
+}
 
 /// `|x| + |y| + |z|`: a bound on a vector's length that needs no square root.
 pub(crate) fn l1(v: Vec3) -> f32 {

@@ -69,6 +69,8 @@
 //!   touches the nodes or, through [`contact`], the surface between them.
 //! - [`port`]: the probe's device port: a passivity observer and controller that keep the
 //!   sampled, delayed loop through the device from giving out energy, and Colgate's condition.
+//! - [`haptic_loop`]: the device's loop at its own rate between mesh steps, on the
+//!   [`LocalContact`](contact::LocalContact) the last step left: the limits and the port.
 //! - [`integrate`]: the [`Integrator`] contract and the seven integrators: explicit Euler,
 //!   semi-implicit Euler, Stormer Verlet, position Verlet, implicit Euler, PBD and XPBD.
 //! - [`model`]: [`Model`], the three parts in one value.
@@ -133,6 +135,7 @@ pub mod contact;
 pub mod error;
 pub mod fixed;
 pub mod force_limit;
+pub mod haptic_loop;
 pub mod integrate;
 pub mod lengths;
 pub mod load;

@@ -65,7 +65,7 @@ use crate::contact::boundary::Boundary;
 use crate::contact::coupling::{CouplingContact, ImplicitCoupling};
 use crate::contact::proxy::{self, Anchor, Contact, ProxySettings};
 use crate::error::{finite_vec, non_negative, positive, Error, Param};
-use crate::force_limit::{clamp, l1, limit, LIMIT_RANGE};
+use crate::force_limit::{check_limit, clamp, l1, limit};
 use crate::load::Load;
 use crate::math::Vec3;
 use crate::mesh::Mesh;
@@ -93,9 +93,9 @@ pub struct ProbeSettings {
     pub stiffness: f32,
     /// Coupling damping (N s/m) per coupled node.
     pub damping: f32,
-    /// Largest force magnitude (N) sent to the device: its limit, within [`LIMIT_RANGE`].
+    /// Largest force magnitude (N) sent to the device: its limit, within [`LIMIT_RANGE`](crate::force_limit::LIMIT_RANGE).
     pub max_force: f32,
-    /// Largest change of the device force per tick (N), within [`LIMIT_RANGE`].
+    /// Largest change of the device force per tick (N), within [`LIMIT_RANGE`](crate::force_limit::LIMIT_RANGE).
     pub max_slew: f32,
     /// Mesh step (s) the probe runs with: the coupling is checked against it.
     pub dt: f32,
@@ -242,7 +242,7 @@ impl<const G: usize> Probe<G> {
     /// Checks `settings` for `mesh` and, if they pass, takes them and lets go of any nodes
     /// coupled (the proxy and port settings are kept, the port's energy starts from zero).
     /// Refused, with the probe unchanged: a limit or the stiffness <= 0 or non-finite, a
-    /// limit outside [`LIMIT_RANGE`], damping < 0, a step out of range, or a coupling stiffer
+    /// limit outside [`LIMIT_RANGE`](crate::force_limit::LIMIT_RANGE), damping < 0, a step out of range, or a coupling stiffer
     /// than [`COUPLING_SHARE`](crate::stability::COUPLING_SHARE) of the stiffest stable for
     /// `dt` on this mesh ([`max_coupling_stiffness`], which uses the force buffer of
     /// `scratch`, a state of this mesh): [`Error::CouplingTooStiff`] with that ceiling (N/m),
@@ -256,12 +256,8 @@ impl<const G: usize> Probe<G> {
     ) -> Result<(), Error> {
         positive(settings.stiffness, Param::Stiffness)?;
         non_negative(settings.damping, Param::Damping)?;
-        for limit in [settings.max_force, settings.max_slew] {
-            positive(limit, Param::Limit)?;
-            if !(LIMIT_RANGE.0..=LIMIT_RANGE.1).contains(&limit) {
-                return Err(Error::OutOfRange(Param::Limit));
-            }
-        }
+        check_limit(settings.max_force)?;
+        check_limit(settings.max_slew)?;
         crate::integrate::check_step(settings.dt)?;
         crate::integrate::check_step(settings.device_dt)?;
         let share = crate::stability::COUPLING_SHARE;

@@ -5,6 +5,8 @@
 use crate::surface::Lobe;
 use crate::tissue::Press;
 use springmesh::contact::{CouplingContact, ImplicitCoupling, LocalContact};
+use springmesh::haptic_loop::{HapticLoop, HapticSettings};
+use springmesh::port::PortSettings;
 use springmesh::{Error, ImplicitEuler, NewtonSettings, Tool, Vec3};
 
 /// The two-rate loop on a settled lobe: a [`Press`] for the mesh's rate, its local model for
@@ -12,8 +14,8 @@ use springmesh::{Error, ImplicitEuler, NewtonSettings, Tool, Vec3};
 pub struct TwoRate<'a, const M: usize, const S: usize, const T: usize> {
     /// The mesh's loop: its state, proxy, coupling and step.
     pub press: Press<'a, M, S, T>,
-    /// What the last mesh step (or a first touch since) left the haptic ticks.
-    pub local: LocalContact,
+    /// The device's loop, on what the last mesh step (or a first touch since) left it.
+    pub haptic: HapticLoop,
     /// Haptic ticks a mesh step.
     pub ratio: usize,
     /// Each node's compliance (m/N) along its surface's outward normal on the settled lobe, a
@@ -25,44 +27,42 @@ pub struct TwoRate<'a, const M: usize, const S: usize, const T: usize> {
     /// overruns, each model three periods old by the time the next one replaces it.
     pub overrun: usize,
     ticks: usize,
-    last: Option<Vec3>,
-    sent: Vec3,
 }
 
 impl<'a, const M: usize, const S: usize, const T: usize> TwoRate<'a, M, S, T> {
     /// The loop on `lobe`, its mesh at the lobe's step with `settings`, `ratio` haptic ticks
-    /// a mesh step.
+    /// a mesh step, the device's port at its defaults.
     pub fn new(lobe: &'a Lobe<M, 24>, settings: NewtonSettings, ratio: usize) -> Self {
+        let ratio = ratio.max(1);
         TwoRate {
             press: Press::new(lobe, settings),
-            local: LocalContact::EMPTY,
-            ratio: ratio.max(1),
+            haptic: haptic(lobe, ratio, PortSettings::DEFAULT),
+            ratio,
             touch: touch_compliances(lobe),
             overrun: 1,
             ticks: 0,
-            last: None,
-            sent: Vec3::ZERO,
         }
+    }
+
+    /// The loop with the device's port set to `port`.
+    pub fn with_port(mut self, port: PortSettings) -> Self {
+        self.haptic = haptic(self.press.lobe, self.ratio, port);
+        self
     }
 
     /// The haptic tick (s).
     pub fn dt(&self) -> f32 {
-        self.press.lobe.dt / self.ratio as f32
+        self.haptic.settings().dt
     }
 
     /// One haptic tick with the tool at `tool`: the device's force (N). Out of contact the
     /// proxy looks for the surface as the last mesh step left it; in contact the local model
-    /// gives the force, its change limited to the lobe's slew a tick. Every `ratio`-th tick
+    /// gives the force, through the limits and the port ([`HapticLoop`]). Every `ratio`-th tick
     /// (every `ratio * overrun`-th, overrunning) then steps the mesh, coupled to the tool
     /// where it is, and rebuilds the model.
     pub fn tick(&mut self, tool: Tool) -> Result<Vec3, Error> {
         let lobe = self.press.lobe;
-        let dt = self.dt();
-        let v = self
-            .last
-            .map_or(Vec3::ZERO, |q| (tool.position - q) * (1.0 / dt));
-        self.last = Some(tool.position);
-        if !self.local.is_touching() {
+        if !self.haptic.model().is_touching() {
             let boundary = lobe.boundary();
             self.press
                 .probe
@@ -72,7 +72,7 @@ impl<'a, const M: usize, const S: usize, const T: usize> TwoRate<'a, M, S, T> {
                     point: c.point,
                     normal: c.normal,
                     anchor: tool.position - c.normal * tool.radius,
-                    anchor_velocity: v,
+                    anchor_velocity: Vec3::ZERO,
                     stiffness: lobe.settings.stiffness,
                     damping: lobe.settings.damping,
                     max_force: lobe.settings.max_force,
@@ -83,34 +83,34 @@ impl<'a, const M: usize, const S: usize, const T: usize> TwoRate<'a, M, S, T> {
                     .zip(c.weights)
                     .map(|(&i, w)| w * self.touch[i as usize])
                     .sum();
-                self.local = LocalContact::touching(contact, w)?;
+                self.haptic.set_model(LocalContact::touching(contact, w)?);
             }
         }
-        let anchor = tool.position - self.local.normal() * tool.radius;
-        let raw = self.local.force(anchor, v)?;
-        let slew = lobe.settings.max_slew;
-        let change = raw - self.sent;
-        let length = change.length();
-        let force = if length > slew {
-            self.sent + change * (slew / length)
-        } else {
-            raw
-        };
-        self.sent = force;
+        let force = self.haptic.tick(tool)?;
         self.ticks += 1;
         if self.ticks.is_multiple_of(self.ratio * self.overrun) {
             self.press.step(tool)?;
             let p = &mut self.press;
-            self.local = LocalContact::after_step(
+            self.haptic.set_model(LocalContact::after_step(
                 &mut p.integrator,
                 &lobe.mesh,
                 &p.state,
                 lobe.dt,
                 &p.coupling,
-            )?;
+            )?);
         }
         Ok(force)
     }
+}
+
+/// The device's loop for `lobe` at `ratio` ticks a mesh step: the lobe's limits, `port`.
+fn haptic<const M: usize>(lobe: &Lobe<M, 24>, ratio: usize, port: PortSettings) -> HapticLoop {
+    let settings = HapticSettings {
+        dt: lobe.dt / ratio as f32,
+        max_force: lobe.settings.max_force,
+        max_slew: lobe.settings.max_slew,
+    };
+    HapticLoop::new(settings, port).expect("the lobe's limits")
 }
 
 /// [`TwoRate::touch`] of `lobe`: each boundary node's compliance (m/N) along the mean of its

@@ -184,6 +184,16 @@ impl LocalContact {
         self.compliance
     }
 
+    /// The coupling's stiffness (N/m).
+    pub fn stiffness(&self) -> f32 {
+        self.stiffness
+    }
+
+    /// The coupling's damping (N s/m).
+    pub fn damping(&self) -> f32 {
+        self.damping
+    }
+
     /// The free contact point (m).
     pub fn free_point(&self) -> Vec3 {
         self.free_point
