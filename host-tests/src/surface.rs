@@ -49,6 +49,7 @@ pub fn boundary_of(mesh: &Mesh<'_>) -> Box<BoundaryBuffer<B>> {
 
 /// A lobe of `M` nodes, its boundary, the state settled under gravity, and room for `G`
 /// nodes in its probe's reaction (the haptic loop's 16 by default).
+#[derive(Clone)]
 pub struct Lobe<const M: usize = N, const G: usize = 24> {
     /// The baked mesh.
     pub mesh: Mesh<'static>,
@@ -125,6 +126,15 @@ impl<const M: usize, const G: usize> Lobe<M, G> {
             }
         }
         self.settled.kinetic_energy(&self.mesh)
+    }
+
+    /// The settled lobe's lowest height (m): its held underside.
+    pub fn underside(&self) -> f32 {
+        self.settled
+            .positions()
+            .iter()
+            .map(|p| p.z)
+            .fold(f32::INFINITY, f32::min)
     }
 
     /// A state of the mesh at rest, where its probe's coupling was chosen: the scratch that

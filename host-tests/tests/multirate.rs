@@ -150,61 +150,93 @@ const DEVICE: HapticSettings = HapticSettings {
     max_slew: 0.5,
 };
 
-/// Taps at 0.3 m/s, 4 mm deep from 2 mm above, 0.3 s apart, at the top's centre and 6 mm
-/// off it, on the 3.5 and 30 kPa lobes, the device's limits [`DEVICE`]'s: each
-/// down-stroke's first force within 0.5 mm of the settled surface, no tick of the down-stroke
-/// after it without an upward force (no tunnelling), no force over 5 N, and no change over
-/// the slew between ticks (the port's damper stays within the slew of the last output too).
-///
-/// The limit is the device's, in the haptic loop; the mesh's coupling is not limited. With
-/// the limit inside the solve too, a tap at 3.5 kPa that reaches it within a step leaves the
-/// two Newton iterations switching between the limited and the free push, and the step
-/// throws the patch 8 mm out (with 32 CG iterations it diverges): see the notes of issue 35.
+/// What three taps gave: the deepest first force under the settled surface (m), the
+/// down-stroke ticks after it without an upward force, the largest force (N) and the largest
+/// change of force a tick (N).
+struct Taps {
+    late: f64,
+    empty: usize,
+    largest: f32,
+    jump: f32,
+}
+
+/// Three taps at 0.3 m/s, 4 mm deep from 2 mm above, 0.3 s apart, at `at` on `lobe`, the
+/// device's limits [`DEVICE`]'s and the mesh's coupling limited to `in_solve` (N).
+fn taps(lobe: &Lobe<139, 24>, at: (f64, f64), in_solve: f32) -> Taps {
+    let speed = 0.3;
+    let mut lobe = lobe.clone();
+    lobe.settings.max_force = in_solve;
+    let (surface, _) = lobe.height(lobe.settled.positions(), at).unwrap();
+    let mut two: Coarse = TwoRate::new(&lobe, SETTINGS, RATIO);
+    two.haptic = HapticLoop::new(DEVICE, PortSettings::DEFAULT).unwrap();
+    let dt = two.dt() as f64;
+    let stroke = (6e-3 / (speed * dt)).round() as usize;
+    let rest = (0.3 / dt).round() as usize;
+    let mut out = Taps {
+        late: 0.0,
+        empty: 0,
+        largest: 0.0,
+        jump: 0.0,
+    };
+    let mut last = Vec3::ZERO;
+    for _ in 0..3 {
+        let mut touched = None;
+        for k in 0..2 * stroke + rest {
+            let travel = k.min((2 * stroke).saturating_sub(k)) as f64;
+            let bottom = surface + 2e-3 - travel * speed * dt;
+            let f = two.tick(tool_at(at, bottom)).expect("a tick");
+            if k <= stroke {
+                if touched.is_none() && f != Vec3::ZERO {
+                    touched = Some(bottom);
+                } else if touched.is_some() && f.z <= 0.0 {
+                    out.empty += 1;
+                }
+            }
+            out.largest = out.largest.max(f.length());
+            out.jump = out.jump.max((f - last).length());
+            last = f;
+        }
+        let first = touched.expect("a force on the down-stroke") - surface;
+        out.late = out.late.max(-first);
+    }
+    out
+}
+
+/// Taps at 0.3 m/s at the top's centre and 6 mm off it, on the 3.5 and 30 kPa lobes, the 5 N
+/// limit in the mesh's solve as at the device: each down-stroke's first force within 0.5 mm
+/// of the settled surface, no tick of the down-stroke after it without an upward force (no
+/// tunnelling), no force over 5 N, and no change over the 0.5 N slew between ticks (the
+/// port's damper stays within the slew of the last output too). Where the taps stay under
+/// the limit (3.5 kPa, 1.3 N), the limit in the solve changes the largest force by under 5%:
+/// a step whose prediction, the tool 3 mm ahead of the mesh, is over the limit must not let
+/// the patch run free (it gave 4.75 N, the patch thrown 8 mm out, before the coupling's
+/// stiffness stayed in the step's matrix at its limit).
 #[test]
 fn multirate_taps_at_300_mm_s() {
-    let speed = 0.3;
     for e in [3.5e3, 30e3] {
         let lobe = settled(e, GAIN, 0.01);
         for at in [(0.0, 0.0), (6e-3, 0.0)] {
-            let (surface, _) = lobe.height(lobe.settled.positions(), at).unwrap();
-            let mut two: Coarse = TwoRate::new(&lobe, SETTINGS, RATIO);
-            two.haptic = HapticLoop::new(DEVICE, PortSettings::DEFAULT).unwrap();
-            let dt = two.dt() as f64;
-            let stroke = (6e-3 / (speed * dt)).round() as usize;
-            let rest = (0.3 / dt).round() as usize;
-            let (mut empty, mut late, mut largest, mut jump) = (0, 0.0f64, 0.0f32, 0.0f32);
-            let mut last = Vec3::ZERO;
-            for _ in 0..3 {
-                let mut touched = None;
-                for k in 0..2 * stroke + rest {
-                    let travel = k.min((2 * stroke).saturating_sub(k)) as f64;
-                    let bottom = surface + 2e-3 - travel * speed * dt;
-                    let f = two.tick(tool_at(at, bottom)).expect("a tick");
-                    if k <= stroke {
-                        if touched.is_none() && f != Vec3::ZERO {
-                            touched = Some(bottom);
-                        } else if touched.is_some() && f.z <= 0.0 {
-                            empty += 1;
-                        }
-                    }
-                    largest = largest.max(f.length());
-                    jump = jump.max((f - last).length());
-                    last = f;
-                }
-                let first = touched.expect("a force on the down-stroke") - surface;
-                late = late.max(-first);
-            }
+            let t = taps(&lobe, at, DEVICE.max_force);
+            let free = taps(&lobe, at, 1.0e6);
             println!(
-                "multirate taps at 0.3 m/s, {} kPa at ({:.0}, {:.0}) mm: 3 taps 4 mm deep, the first force at most {:.3} mm under the settled surface, down-stroke ticks after it without an upward force: {empty}; largest force {largest:.4} N of 5; largest change a tick {jump:.4} N of the 0.5 N slew",
+                "multirate taps at 0.3 m/s, {} kPa at ({:.0}, {:.0}) mm: 3 taps 4 mm deep, the first force at most {:.3} mm under the settled surface, down-stroke ticks after it without an upward force: {}; largest force {:.4} N of 5 ({:.4} N with no limit in the solve); largest change a tick {:.4} N of the 0.5 N slew",
                 e / 1e3,
                 at.0 * 1e3,
                 at.1 * 1e3,
-                late * 1e3
+                t.late * 1e3,
+                t.empty,
+                t.largest,
+                free.largest,
+                t.jump
             );
-            assert!(late <= 0.5e-3, "{late}");
-            assert_eq!(empty, 0);
-            assert!(largest <= 5.0, "{largest}");
-            assert!(jump <= 0.5 * (1.0 + 1e-5), "{jump}");
+            assert!(t.late <= 0.5e-3, "{}", t.late);
+            assert_eq!(t.empty, 0);
+            assert!(t.largest <= 5.0, "{}", t.largest);
+            assert!(t.jump <= 0.5 * (1.0 + 1e-5), "{}", t.jump);
+            if e < 10e3 {
+                assert!(free.largest < 0.5 * DEVICE.max_force);
+                assert!((t.largest / free.largest - 1.0).abs() < 0.05);
+            }
         }
     }
 }
@@ -245,4 +277,134 @@ fn multirate_agrees_with_the_one_rate_loop() {
         points.len(),
         worst * 100.0
     );
+}
+
+/// The device's force (N) at the end of holds at the top's centre of `lobe`, pressed at
+/// 2 mm/s to each of `depths` (m) below the settled surface and held there 2 s, with the
+/// tissue's own push there (the f64 equilibrium of the last mesh step's contact through a
+/// 1e7 N/m coupling: none in series).
+fn holds(lobe: &Lobe<139, 24>, depths: &[f64]) -> Vec<(f64, f64)> {
+    let (top, _) = lobe.height(lobe.settled.positions(), (0.0, 0.0)).unwrap();
+    let mut two: Coarse = TwoRate::new(lobe, SETTINGS, RATIO);
+    let dt = two.dt() as f64;
+    let mut d = 0.0f64;
+    let mut out = Vec::new();
+    for &depth in depths {
+        let mut f = Vec3::ZERO;
+        let travel = ((depth - d).abs() / (2e-3 * dt)).ceil() as usize;
+        for _ in 0..travel + (2.0 / dt) as usize {
+            d = if d < depth {
+                (d + 2e-3 * dt).min(depth)
+            } else {
+                depth
+            };
+            f = two.tick(tool_at((0.0, 0.0), top - d)).unwrap();
+        }
+        let own = Problem::new(lobe.mesh, GRAVITY, Some(&two.press.coupling)).with_stiffness(1e7);
+        out.push((
+            f.length() as f64,
+            own.push(&own.solve(two.press.state.positions())),
+        ));
+    }
+    out
+}
+
+/// Transparency through the two-rate loop: holds 0.1 mm either side of 4 mm at the top, the
+/// stiffness felt within 5% of the tissue's own in series with the 2 kN/m coupling,
+/// `k K / (k + K)`: the local model adds no compliance of its own. The issue asks 0.9 of
+/// the tissue's own at 3.5 kPa; the series law itself allows `k / (k + K)`, 0.9 only for a
+/// tissue under 222 N/m, and the printed ratio is what 2 kN/m gives.
+#[test]
+fn multirate_transparency_through_2_kn_per_m() {
+    for e in [3.5e3, 30e3] {
+        let lobe = settled(e, GAIN, 0.01);
+        let h = holds(&lobe, &[3.9e-3, 4.1e-3]);
+        let felt = (h[1].0 - h[0].0) / 2e-4;
+        let own = (h[1].1 - h[0].1) / 2e-4;
+        let k = GAIN.0 as f64;
+        let series = k * own / (k + own);
+        println!(
+            "multirate transparency, {} kPa, 4 mm in at the top, mesh 10 ms, device 1 kHz: felt {felt:.1} N/m of the tissue's {own:.1} N/m, {:.3} of it; in series with {k} N/m: {series:.1} N/m, felt {:.3} of that",
+            e / 1e3,
+            felt / own,
+            felt / series
+        );
+        assert!((felt / series - 1.0).abs() < 0.05, "{felt} {series}");
+    }
+}
+
+/// Pressed from below where the lobe is held (its underside, the patch all pinned) through
+/// the two-rate loop: the mesh gives nothing (compliance 0), and the device feels the
+/// coupling itself, at least 1,800 N/m of its 2 kN/m.
+#[test]
+fn multirate_held_underside_is_a_wall() {
+    let lobe = settled(3.5e3, GAIN, 0.01);
+    let bottom = lobe.underside() as f64;
+    let mut two: Coarse = TwoRate::new(&lobe, SETTINGS, RATIO);
+    let mut force = |depth: f64| {
+        let mut f = Vec3::ZERO;
+        for _ in 0..500 {
+            let tool = Tool::new(
+                Vec3::new(0.0, 0.0, (bottom - RADIUS as f64 + depth) as f32),
+                RADIUS,
+            );
+            f = two.tick(tool).unwrap();
+        }
+        f
+    };
+    let _ = force(0.5e-3);
+    let (a, b) = (force(0.9e-3), force(1.1e-3));
+    let pinned = two
+        .press
+        .coupling
+        .shares()
+        .iter()
+        .all(|s| lobe.mesh.inverse_masses()[s.node as usize] == 0.0);
+    let felt = (a.length() - b.length()).abs() as f64 / 2e-4;
+    let w = two.haptic.model().compliance();
+    println!(
+        "multirate, the held underside 1 mm in: {:.4} N down, felt {felt:.0} N/m, the model's compliance {w:e} m/N, every patch node pinned: {pinned}",
+        b.length()
+    );
+    assert!(pinned && b.z < 0.0);
+    assert!(felt >= 1800.0, "{felt}");
+}
+
+/// A mesh task that overruns, taking 3 mesh periods a step: a press 4 mm in at 20 mm/s and
+/// out again at the top's centre of the 3.5 kPa lobe, the device at 1 kHz with a 0.05 N
+/// slew, rendering the last model meanwhile: the force never changes by more than the slew a
+/// tick, and the port's observed energy never goes below -1e-6 J. (On the host the mesh step
+/// runs between ticks: that no haptic period is missed is the RTIC firmware's to show.)
+#[test]
+fn multirate_overrun_renders_the_last_model() {
+    let lobe = settled(3.5e3, GAIN, 0.01);
+    /// The press's speed (m/s).
+    const SPEED: f64 = 0.02;
+    let (top, _) = lobe.height(lobe.settled.positions(), (0.0, 0.0)).unwrap();
+    let device = HapticSettings {
+        max_slew: 0.05,
+        ..DEVICE
+    };
+    for overrun in [1, 3] {
+        let mut two: Coarse = TwoRate::new(&lobe, SETTINGS, RATIO);
+        two.haptic = HapticLoop::new(device, PortSettings::DEFAULT).unwrap();
+        two.overrun = overrun;
+        let dt = two.dt() as f64;
+        let stroke = (5e-3 / (SPEED * dt)).round() as usize;
+        let (mut jump, mut lowest, mut largest, mut last) = (0.0f32, 0.0f32, 0.0f32, Vec3::ZERO);
+        for k in 0..2 * stroke {
+            let travel = k.min(2 * stroke - k) as f64 * SPEED * dt;
+            let f = two.tick(tool_at((0.0, 0.0), top + 1e-3 - travel)).unwrap();
+            assert!(f.is_finite());
+            jump = jump.max((f - last).length());
+            lowest = lowest.min(two.haptic.port().energy());
+            largest = largest.max(f.length());
+            last = f;
+        }
+        println!(
+            "multirate, the mesh step every {overrun} periods (each model 30 ms old at 3), a press 4 mm in and out at 20 mm/s: largest force {largest:.4} N, largest change a tick {jump:.4} N of the 0.05 N slew, lowest observed port energy {lowest:e} J"
+        );
+        assert!(jump <= 0.05 * (1.0 + 1e-5), "{jump}");
+        assert!(lowest >= -1e-6, "{lowest}");
+    }
 }

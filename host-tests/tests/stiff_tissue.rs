@@ -256,12 +256,7 @@ fn stiff_tissue_fine_lobe_at_10_ms() {
 #[test]
 fn stiff_tissue_held_underside_is_a_wall() {
     let lobe = settled(3.5e3, GAIN, 0.01);
-    let bottom = lobe
-        .settled
-        .positions()
-        .iter()
-        .map(|p| p.z)
-        .fold(f32::INFINITY, f32::min);
+    let bottom = lobe.underside();
     let mut press: Press = Press::new(&lobe, SETTINGS);
     let mut force = |depth: f32| {
         let mut f = Vec3::ZERO;

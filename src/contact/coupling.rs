@@ -339,13 +339,18 @@ impl View<'_> {
         self.contact.max_force * (1.0 - 4.0 * f32::EPSILON)
     }
 
-    /// 1 while the coupling pushes at `x`, `v` and is under its limit, else 0 (there its force
-    /// does not change with the positions): a factor, not a branch around the work.
+    /// 1 while the coupling pushes at `x`, `v`, else 0: a factor, not a branch around the
+    /// work. At its limit too: there the force does not change with the positions, but a
+    /// Newton step that drops the coupling's stiffness where the prediction, the tool a step
+    /// ahead of the mesh, is over the limit lets the patch run free under the limited push,
+    /// and two iterations do not bring it back (a 0.3 m/s tap on the 3.5 kPa lobe threw it
+    /// 8 mm out). Kept in, the step only converges more slowly onto the same equilibrium.
     fn on(&self, x: &[Vec3], v: &[Vec3]) -> f32 {
-        let push = self.push(x, v);
-        let pushing = if push > 0.0 { 1.0 } else { 0.0 };
-        let under = if push < self.limit() { 1.0 } else { 0.0 };
-        pushing * under
+        if self.push(x, v) > 0.0 {
+            1.0
+        } else {
+            0.0
+        }
     }
 
     /// Adds `s_a F` to each patch node's force (N).
