@@ -14,9 +14,11 @@
 //! device does on the virtual environment, `-F . dx`, summed over each held force and the
 //! device's true (unquantized) motion while it is held.
 
+use crate::multirate::TwoRate;
 use crate::surface::{Lobe, RADIUS};
-use springmesh::port::{Controller, PortSettings};
-use springmesh::{Integrator, PositionVerlet, Probe, ProbeSettings, Tool, Vec3};
+use springmesh::contact::Boundary;
+use springmesh::port::{Controller, Port, PortSettings};
+use springmesh::{Integrator, PositionVerlet, Probe, ProbeSettings, State, Tool, Vec3};
 
 /// How many axes the device moves along.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -188,6 +190,15 @@ pub const LET_GO_TICKS: usize = 6000;
 pub const LET_GO_AT: f64 = 1.0;
 
 impl Trace {
+    /// The kinetic energy's peaks (J) in the first and the last 10% of the run after `from`
+    /// ticks: a motion that dies out has the second far below the first.
+    pub fn decay(&self, from: usize) -> (f64, f64) {
+        (
+            peak(&self.kinetic, from, (0.0, 0.1)),
+            peak(&self.kinetic, from, (0.9, 1.0)),
+        )
+    }
+
     /// The golden hash of the run: every tick's device force and observed port energy, bit
     /// for bit (FNV-1a over their f32 words).
     pub fn hash(&self) -> u64 {
@@ -236,14 +247,21 @@ impl Rig {
         (rig, trace)
     }
 
+    /// The port's settings as the rig tells them: its delay, the device's resolution and the
+    /// mass told.
+    fn port_settings(&self) -> PortSettings {
+        PortSettings {
+            delay: self.delay as u8,
+            resolution: self.device.resolution as f32,
+            mass: (self.told * self.device.mass) as f32,
+            ..self.port
+        }
+    }
+
     /// Runs `script` for `ticks` ticks from the settled lobe, the device at rest at the
-    /// script's start.
+    /// script's start, through the probe (one rate: position Verlet at the lobe's step).
     pub fn run(&self, lobe: &Lobe, script: Script, ticks: usize) -> Trace {
         let rate = self.rate.max(1);
-        let dt = lobe.dt as f64 / rate as f64;
-        let h = dt / SUBSTEPS as f64;
-        let mut state = lobe.settled.clone();
-        let boundary = lobe.boundary();
         let mut probe: Box<Probe<24>> = Box::default();
         let mut scratch = lobe.at_rest();
         let settings = ProbeSettings {
@@ -253,14 +271,44 @@ impl Rig {
         probe
             .configure(settings, &lobe.mesh, &mut scratch)
             .expect("settings");
-        probe
-            .set_port(PortSettings {
-                delay: self.delay as u8,
-                resolution: self.device.resolution as f32,
-                mass: (self.told * self.device.mass) as f32,
-                ..self.port
-            })
-            .expect("port");
+        probe.set_port(self.port_settings()).expect("port");
+        let mut one = OneRate {
+            lobe,
+            state: lobe.settled.clone(),
+            boundary: lobe.boundary(),
+            probe,
+            rate,
+            ticks: 0,
+        };
+        self.run_on(lobe, script, ticks, &mut one)
+    }
+
+    /// [`run`](Self::run) through the two-rate loop ([`TwoRate`]): the mesh implicit at the
+    /// lobe's step with the rig's coupling and limits in its solve, the device's loop at
+    /// `rate` ticks a step with the rig's port.
+    pub fn run_two_rate(&self, lobe: &Lobe, script: Script, ticks: usize) -> Trace {
+        let mut lobe = lobe.clone();
+        lobe.settings = ProbeSettings {
+            device_dt: lobe.dt,
+            dt: lobe.settings.dt,
+            ..self.settings
+        };
+        let mut two: TwoRate = TwoRate::new(&lobe, crate::tissue::SETTINGS, self.rate.max(1))
+            .with_port(self.port_settings());
+        self.run_on(&lobe, script, ticks, &mut two)
+    }
+
+    /// Runs `script` for `ticks` ticks with the device coupled to `environment`.
+    fn run_on(
+        &self,
+        lobe: &Lobe,
+        script: Script,
+        ticks: usize,
+        environment: &mut impl Environment,
+    ) -> Trace {
+        let rate = self.rate.max(1);
+        let dt = lobe.dt as f64 / rate as f64;
+        let h = dt / SUBSTEPS as f64;
         let (top, _) = lobe
             .height(lobe.settled.positions(), (0.0, 0.0))
             .expect("the lobe's top");
@@ -289,17 +337,8 @@ impl Rig {
                 Vec3::new(read[0] as f32, read[1] as f32, read[2] as f32),
                 RADIUS,
             );
-            let f = if k % rate == 0 {
-                let f = probe
-                    .surface_tick(&lobe.mesh, &boundary, &state, tool)
-                    .expect("tick");
-                PositionVerlet
-                    .step(&lobe.mesh, &(&lobe.loads, &*probe), &mut state, lobe.dt)
-                    .expect("step");
-                f
-            } else {
-                probe.fast_tick(&lobe.mesh, &state, tool).expect("tick")
-            };
+            let f = environment.tick(tool);
+            let port = environment.port();
             held.rotate_right(1);
             held[0] = [f.x as f64, f.y as f64, f.z as f64];
             let applied = held[self.delay];
@@ -331,15 +370,95 @@ impl Rig {
             };
             work -= axes.map(|a| applied[a] * moved[a]).sum::<f64>();
             out.energy.push(work);
-            out.observed.push(probe.port().energy());
+            out.observed.push(port.energy());
             out.force.push(f);
-            out.coupling.push(f - probe.port().brake());
+            out.coupling.push(f - port.brake());
             out.kinetic
                 .push(0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
             out.position.push(x);
-            out.damping.push(probe.port().damping());
+            out.damping.push(port.damping());
         }
         out
+    }
+}
+
+/// The largest of `values` over the fraction `range` of the run after `from` ticks.
+fn peak(values: &[f64], from: usize, range: (f64, f64)) -> f64 {
+    let n = values.len() - from;
+    let (a, b) = (
+        from + (range.0 * n as f64) as usize,
+        from + (range.1 * n as f64) as usize,
+    );
+    values[a..b].iter().cloned().fold(0.0, f64::max)
+}
+
+/// The lowest port energy (J) of `trace`: as observed by the port, and as measured on the
+/// device's true motion.
+pub fn lowest(trace: &Trace) -> (f64, f64) {
+    let observed = trace.observed.iter().map(|&e| e as f64);
+    (
+        observed.fold(f64::INFINITY, f64::min),
+        trace.energy.iter().cloned().fold(f64::INFINITY, f64::min),
+    )
+}
+
+/// What the device is coupled to: the encoder's reading in, the device's force out, a tick.
+trait Environment {
+    /// One device tick with the tool at `tool`: the force (N).
+    fn tick(&mut self, tool: Tool) -> Vec3;
+    /// The port the force left through.
+    fn port(&self) -> &Port;
+}
+
+/// The one-rate loop: the probe's `surface_tick` and a position Verlet step every `rate`
+/// device ticks, its `fast_tick` between.
+struct OneRate<'a> {
+    lobe: &'a Lobe,
+    state: Box<State<{ crate::surface::N }>>,
+    boundary: Boundary<'a>,
+    probe: Box<Probe<24>>,
+    rate: usize,
+    ticks: usize,
+}
+
+impl Environment for OneRate<'_> {
+    fn tick(&mut self, tool: Tool) -> Vec3 {
+        let lobe = self.lobe;
+        let k = self.ticks;
+        self.ticks += 1;
+        if k.is_multiple_of(self.rate) {
+            let f = self
+                .probe
+                .surface_tick(&lobe.mesh, &self.boundary, &self.state, tool)
+                .expect("tick");
+            PositionVerlet
+                .step(
+                    &lobe.mesh,
+                    &(&lobe.loads, &*self.probe),
+                    &mut self.state,
+                    lobe.dt,
+                )
+                .expect("step");
+            f
+        } else {
+            self.probe
+                .fast_tick(&lobe.mesh, &self.state, tool)
+                .expect("tick")
+        }
+    }
+
+    fn port(&self) -> &Port {
+        self.probe.port()
+    }
+}
+
+impl Environment for TwoRate<'_> {
+    fn tick(&mut self, tool: Tool) -> Vec3 {
+        TwoRate::tick(self, tool).expect("tick")
+    }
+
+    fn port(&self) -> &Port {
+        self.haptic.port()
     }
 }
 

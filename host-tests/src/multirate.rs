@@ -2,6 +2,7 @@
 //! ([`springmesh::contact::LocalContact`]) at the haptic rate, the mesh stepped implicitly
 //! with the coupling in its solve at its own, every `ratio` ticks.
 
+use crate::haptic::lobe_coarse;
 use crate::surface::Lobe;
 use crate::tissue::Press;
 use springmesh::contact::{CouplingContact, ImplicitCoupling, LocalContact};
@@ -11,7 +12,12 @@ use springmesh::{Error, ImplicitEuler, NewtonSettings, Tool, Vec3};
 
 /// The two-rate loop on a settled lobe: a [`Press`] for the mesh's rate, its local model for
 /// the device's.
-pub struct TwoRate<'a, const M: usize, const S: usize, const T: usize> {
+pub struct TwoRate<
+    'a,
+    const M: usize = { lobe_coarse::NODES },
+    const S: usize = { lobe_coarse::SPRINGS },
+    const T: usize = { lobe_coarse::TETRAHEDRA },
+> {
     /// The mesh's loop: its state, proxy, coupling and step.
     pub press: Press<'a, M, S, T>,
     /// The device's loop, on what the last mesh step (or a first touch since) left it.

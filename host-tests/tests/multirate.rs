@@ -5,6 +5,7 @@
 use springmesh::haptic_loop::{HapticLoop, HapticSettings};
 use springmesh::port::PortSettings;
 use springmesh::{Tool, Vec3};
+use springmesh_host_tests::device::{lowest, Axes, Device, Hand, Rig, Script, WEIGHT};
 use springmesh_host_tests::equilibrium::Problem;
 use springmesh_host_tests::multirate::TwoRate;
 use springmesh_host_tests::surface::{grid, press, Lobe, RADIUS};
@@ -31,11 +32,7 @@ fn slow_press(lobe: &Lobe<139, 24>, at: (f64, f64)) -> Pressed {
     let (surface, _) = lobe
         .height(lobe.settled.positions(), at)
         .expect("on the lobe");
-    let mut loop2: TwoRate<
-        139,
-        { springmesh_host_tests::haptic::lobe_coarse::SPRINGS },
-        { springmesh_host_tests::haptic::lobe_coarse::TETRAHEDRA },
-    > = TwoRate::new(lobe, SETTINGS, RATIO);
+    let mut loop2: TwoRate = TwoRate::new(lobe, SETTINGS, RATIO);
     let dt = loop2.dt() as f64;
     let ticks = (9e-3 / (5e-3 * dt)).ceil() as usize;
     let (mut first, mut at4, mut reference, mut empty) = (None, 0.0, 0.0, 0);
@@ -85,18 +82,8 @@ fn multirate_slow_presses_over_the_top() {
         let mean = results.iter().map(|r| r.1.at4).sum::<f64>() / results.len() as f64;
         let (mut worst_first, mut worst_off, mut lowest, mut highest) =
             (0.0f64, 0.0f64, f64::MAX, 0.0f64);
-        for (at, p) in &results {
+        for (_, p) in &results {
             let off = (p.at4 / p.reference - 1.0).abs();
-            println!(
-                "  ({:.0}, {:.0}) mm: first {:.4} mm, 4 mm in {:.4} N, f64 {:.4} N ({:.1}%), {} empty",
-                at.0 * 1e3,
-                at.1 * 1e3,
-                p.first * 1e3,
-                p.at4,
-                p.reference,
-                off * 100.0,
-                p.empty
-            );
             worst_first = worst_first.max(p.first.abs());
             worst_off = worst_off.max(off);
             lowest = lowest.min(p.at4);
@@ -126,14 +113,6 @@ fn multirate_slow_presses_over_the_top() {
         }
     }
 }
-
-/// The coarse lobe's 139 nodes, springs and tetrahedra, for the two-rate loop's type.
-type Coarse<'a> = TwoRate<
-    'a,
-    139,
-    { springmesh_host_tests::haptic::lobe_coarse::SPRINGS },
-    { springmesh_host_tests::haptic::lobe_coarse::TETRAHEDRA },
->;
 
 /// The tool at `(x, y)` with its sphere's bottom at height `bottom` (m).
 fn tool_at(at: (f64, f64), bottom: f64) -> Tool {
@@ -167,7 +146,7 @@ fn taps(lobe: &Lobe<139, 24>, at: (f64, f64), in_solve: f32) -> Taps {
     let mut lobe = lobe.clone();
     lobe.settings.max_force = in_solve;
     let (surface, _) = lobe.height(lobe.settled.positions(), at).unwrap();
-    let mut two: Coarse = TwoRate::new(&lobe, SETTINGS, RATIO);
+    let mut two: TwoRate = TwoRate::new(&lobe, SETTINGS, RATIO);
     two.haptic = HapticLoop::new(DEVICE, PortSettings::DEFAULT).unwrap();
     let dt = two.dt() as f64;
     let stroke = (6e-3 / (speed * dt)).round() as usize;
@@ -254,7 +233,7 @@ fn multirate_agrees_with_the_one_rate_loop() {
         let (surface, _) = lobe.height(lobe.settled.positions(), at).unwrap();
         let one = press(&lobe, at, surface + 1e-3, surface - 4e-3, 5e-3);
         let explicit = one.last().unwrap().force.length() as f64;
-        let mut two: Coarse = TwoRate::new(&lobe, SETTINGS, 4);
+        let mut two: TwoRate = TwoRate::new(&lobe, SETTINGS, 4);
         let dt = two.dt() as f64;
         let mut f = Vec3::ZERO;
         for k in 0..=(5e-3 / (5e-3 * dt)).ceil() as usize {
@@ -285,7 +264,7 @@ fn multirate_agrees_with_the_one_rate_loop() {
 /// 1e7 N/m coupling: none in series).
 fn holds(lobe: &Lobe<139, 24>, depths: &[f64]) -> Vec<(f64, f64)> {
     let (top, _) = lobe.height(lobe.settled.positions(), (0.0, 0.0)).unwrap();
-    let mut two: Coarse = TwoRate::new(lobe, SETTINGS, RATIO);
+    let mut two: TwoRate = TwoRate::new(lobe, SETTINGS, RATIO);
     let dt = two.dt() as f64;
     let mut d = 0.0f64;
     let mut out = Vec::new();
@@ -340,7 +319,7 @@ fn multirate_transparency_through_2_kn_per_m() {
 fn multirate_held_underside_is_a_wall() {
     let lobe = settled(3.5e3, GAIN, 0.01);
     let bottom = lobe.underside() as f64;
-    let mut two: Coarse = TwoRate::new(&lobe, SETTINGS, RATIO);
+    let mut two: TwoRate = TwoRate::new(&lobe, SETTINGS, RATIO);
     let mut force = |depth: f64| {
         let mut f = Vec3::ZERO;
         for _ in 0..500 {
@@ -386,7 +365,7 @@ fn multirate_overrun_renders_the_last_model() {
         ..DEVICE
     };
     for overrun in [1, 3] {
-        let mut two: Coarse = TwoRate::new(&lobe, SETTINGS, RATIO);
+        let mut two: TwoRate = TwoRate::new(&lobe, SETTINGS, RATIO);
         two.haptic = HapticLoop::new(device, PortSettings::DEFAULT).unwrap();
         two.overrun = overrun;
         let dt = two.dt() as f64;
@@ -407,4 +386,83 @@ fn multirate_overrun_renders_the_last_model() {
         assert!(jump <= 0.05 * (1.0 + 1e-5), "{jump}");
         assert!(lowest >= -1e-6, "{lowest}");
     }
+}
+
+/// The device and hand of `springmesh_host_tests::device` through the two-rate loop on the
+/// 3.5 kPa lobe with the volume terms, the mesh at 10 ms: device rates of 1 and 4 kHz,
+/// couplings of 500, 1,000 and 2,000 N/m, delays of 0 to 2 ticks, a light 1-DOF device and a
+/// heavy 3-DOF one, the port told the true mass. Each run a random wander of a firm hand for
+/// 2 s and a hold for 1 s: the observed port energy never below -1e-6 J, no force over the
+/// 5 N limit, and the hold dies out (its last 10% under 1% of its first 10% in kinetic
+/// energy). And the light device pressed 4 mm in by a loose hand that lets go at 1 s, its
+/// gravity 0.1 N short: it comes to rest on the tissue the same way.
+#[test]
+fn multirate_passivity_over_rates_couplings_and_delays() {
+    let base = settled(3.5e3, GAIN, 0.01);
+    let devices = [
+        Device::LIGHT,
+        Device {
+            axes: Axes::Three,
+            ..Device::HEAVY
+        },
+    ];
+    let (mut runs, mut ticks, mut strongest) = (0usize, 0usize, 0.0f32);
+    let (mut worst_observed, mut worst_measured, mut worst_hold, mut worst_rest) =
+        (f64::INFINITY, f64::INFINITY, 0.0f64, 0.0f64);
+    for ratio in [10, 40] {
+        let per_second = ratio * 100;
+        for k in [500.0, 1000.0, 2000.0] {
+            let mut lobe = base.clone();
+            lobe.settings.stiffness = k;
+            lobe.settings.max_force = 5.0;
+            lobe.settings.max_slew = 0.5;
+            for delay in 0..=2 {
+                let what = |d: &str| format!("{} kHz, {k} N/m, delay {delay}, {d}", ratio / 10);
+                for (n, device) in devices.iter().enumerate() {
+                    let mut rig = Rig::new(&lobe, *device, Hand::FIRM, delay);
+                    rig.rate = ratio;
+                    let seed = (ratio * 100 + delay * 10 + n) as u64;
+                    let script = Script::Random { seed, hold: 2.0 };
+                    let trace = rig.run_two_rate(&lobe, script, 3 * per_second);
+                    let (observed, measured) = lowest(&trace);
+                    let held = trace.hold.expect("a hold");
+                    let (first, last) = trace.decay(held);
+                    let fmax = trace.force.iter().map(|f| f.length()).fold(0.0, f32::max);
+                    let what = what(&format!("{:?}", device.axes));
+                    assert!(observed >= -1e-6, "{what}: observed {observed:e} J");
+                    assert!(fmax <= 5.0, "{what}: |F| {fmax}");
+                    assert!(last < 0.01 * first, "{what}: hold {first:e} -> {last:e} J");
+                    worst_observed = worst_observed.min(observed);
+                    worst_measured = worst_measured.min(measured);
+                    worst_hold = worst_hold.max(last / first);
+                    strongest = strongest.max(fmax);
+                    runs += 1;
+                    ticks += trace.force.len();
+                }
+                let mut rig = Rig::new(
+                    &lobe,
+                    Device {
+                        weight: WEIGHT,
+                        ..Device::LIGHT
+                    },
+                    Hand::LOOSE,
+                    delay,
+                );
+                rig.rate = ratio;
+                let trace = rig.run_two_rate(&lobe, Script::Release { at: 1.0 }, 4 * per_second);
+                let (observed, _) = lowest(&trace);
+                let (first, last) = trace.decay(per_second);
+                let what = what("let go");
+                assert!(observed >= -1e-6, "{what}: observed {observed:e} J");
+                assert!(last < 0.01 * first, "{what}: {first:e} -> {last:e} J");
+                worst_observed = worst_observed.min(observed);
+                worst_rest = worst_rest.max(last / first);
+                runs += 1;
+                ticks += trace.force.len();
+            }
+        }
+    }
+    println!(
+        "multirate passivity, 3.5 kPa, mesh 10 ms, device 1 and 4 kHz, couplings 500 to 2,000 N/m, delays 0 to 2: {runs} runs, {ticks} device ticks, forces up to {strongest:.3} N; port energy at least {worst_observed:.3e} J observed, {worst_measured:.3e} J measured; a hold's last 10% at most {worst_hold:.2e} of its first 10% in kinetic energy; a device let go of, at most {worst_rest:.2e}"
+    );
 }

@@ -5,26 +5,8 @@
 
 use springmesh::port::{Colgate, Controller, PortSettings};
 use springmesh::{stability, Vec3};
-use springmesh_host_tests::device::{Axes, Device, Hand, Rig, Script, Trace, LET_GO_TICKS};
+use springmesh_host_tests::device::{lowest, Axes, Device, Hand, Rig, Script, Trace, LET_GO_TICKS};
 use springmesh_host_tests::surface::Lobe;
-
-/// The largest `f` over `trace`'s ticks `range` (fractions of the run after `from` ticks).
-fn peak(values: &[f64], from: usize, range: (f64, f64)) -> f64 {
-    let n = values.len() - from;
-    let (a, b) = (
-        from + (range.0 * n as f64) as usize,
-        from + (range.1 * n as f64) as usize,
-    );
-    values[a..b].iter().cloned().fold(0.0, f64::max)
-}
-
-fn lowest(trace: &Trace) -> (f64, f64) {
-    let observed = trace.observed.iter().map(|&e| e as f64);
-    (
-        observed.fold(f64::INFINITY, f64::min),
-        trace.energy.iter().cloned().fold(f64::INFINITY, f64::min),
-    )
-}
 
 #[test]
 fn passivity_without_the_controller_a_device_let_go_of_buzzes() {
@@ -41,10 +23,7 @@ fn passivity_without_the_controller_a_device_let_go_of_buzzes() {
     assert!(!colgate.holds(), "{colgate:?}");
     let (observed, measured) = lowest(&trace);
     let after = 1000;
-    let (first, last) = (
-        peak(&trace.kinetic, after, (0.0, 0.1)),
-        peak(&trace.kinetic, after, (0.9, 1.0)),
-    );
+    let (first, last) = trace.decay(after);
     // The energy it gave out, by second since the hand let go.
     let by_second: Vec<f64> = (1..=5)
         .map(|s| {
@@ -73,10 +52,7 @@ fn passivity_with_the_controller_the_same_device_stays_passive() {
     let (rig, trace) = Rig::let_go(&lobe, Controller::On);
     let (observed, measured) = lowest(&trace);
     let after = 1000;
-    let (first, last) = (
-        peak(&trace.kinetic, after, (0.0, 0.1)),
-        peak(&trace.kinetic, after, (0.9, 1.0)),
-    );
+    let (first, last) = trace.decay(after);
     let acted = trace.damping.iter().filter(|&&d| d > 0.0).count();
     let fmax = trace.force.iter().map(|f| f.length()).fold(0.0, f32::max);
     println!(
@@ -132,10 +108,7 @@ fn passivity_random_hand_motion_over_every_coupling_grip_and_delay() {
                     let trace = rig.run(&lobe, Script::Random { seed, hold }, per_run);
                     let (observed, measured) = lowest(&trace);
                     let held = trace.hold.expect("a hold");
-                    let (first, last) = (
-                        peak(&trace.kinetic, held, (0.0, 0.1)),
-                        peak(&trace.kinetic, held, (0.9, 1.0)),
-                    );
+                    let (first, last) = trace.decay(held);
                     let fmax = trace.force.iter().map(|f| f.length()).fold(0.0, f32::max);
                     let what = format!(
                         "k {:.1} N/m, {hand:?}, delay {delay}, {:?}",
