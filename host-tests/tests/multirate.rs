@@ -381,7 +381,7 @@ fn multirate_overrun_renders_the_last_model() {
             last = f;
         }
         println!(
-            "multirate, the mesh step every {overrun} periods (each model 30 ms old at 3), a press 4 mm in and out at 20 mm/s: largest force {largest:.4} N, largest change a tick {jump:.4} N of the 0.05 N slew, lowest observed port energy {lowest:e} J"
+            "multirate, a mesh step taking {overrun} of its 10 ms periods, a press 4 mm in and out at 20 mm/s: largest force {largest:.4} N, largest change a tick {jump:.4} N of the 0.05 N slew, lowest observed port energy {lowest:e} J"
         );
         assert!(jump <= 0.05 * (1.0 + 1e-5), "{jump}");
         assert!(lowest >= -1e-6, "{lowest}");
