@@ -97,12 +97,12 @@ impl<'a, const M: usize, const S: usize, const T: usize> TwoRate<'a, M, S, T> {
         if self.ticks.is_multiple_of(self.ratio * self.overrun) {
             self.press.step(tool)?;
             let p = &mut self.press;
-            self.haptic.set_model(LocalContact::after_step(
+            self.haptic.set_model(LocalContact::after_assembled_step(
                 &mut p.integrator,
                 &lobe.mesh,
                 &p.state,
                 lobe.dt,
-                &p.coupling,
+                (&p.coupling, &mut *p.jacobian),
             )?);
         }
         Ok(force)

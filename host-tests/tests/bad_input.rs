@@ -417,3 +417,146 @@ fn assembled_step_refuses_a_jacobian_not_set_up_and_set_up_refuses_a_missing_edg
         Err(Error::CapacityExceeded(Capacity::Springs))
     );
 }
+
+/// The two rates' refusals: `HapticLoop::new` names each bad setting; `LocalContact::touching`
+/// each bad contact or compliance; a bad tool on `HapticLoop::tick` is refused with nothing
+/// sent, and the next good tick starts afresh (its velocity zero: the same force as a loop
+/// that never saw the bad tool).
+#[test]
+fn two_rate_refusals() {
+    use springmesh::contact::{CouplingContact, LocalContact};
+    use springmesh::haptic_loop::{HapticLoop, HapticSettings};
+    use springmesh::port::{PortSettings, MAX_DELAY};
+    use springmesh::Tool;
+    let good = HapticSettings {
+        dt: 1.0e-3,
+        max_force: 5.0,
+        max_slew: 0.5,
+    };
+    let port = PortSettings::DEFAULT;
+    let cases = [
+        (
+            HapticSettings { dt: 0.0, ..good },
+            port,
+            Error::NonPositive(Param::TimeStep),
+        ),
+        (
+            HapticSettings {
+                dt: f32::NAN,
+                ..good
+            },
+            port,
+            Error::NonFinite(Param::TimeStep),
+        ),
+        (
+            HapticSettings { dt: 10.0, ..good },
+            port,
+            Error::OutOfRange(Param::TimeStep),
+        ),
+        (
+            HapticSettings {
+                max_force: -1.0,
+                ..good
+            },
+            port,
+            Error::NonPositive(Param::Limit),
+        ),
+        (
+            HapticSettings {
+                max_force: 1e20,
+                ..good
+            },
+            port,
+            Error::OutOfRange(Param::Limit),
+        ),
+        (
+            HapticSettings {
+                max_slew: f32::INFINITY,
+                ..good
+            },
+            port,
+            Error::NonFinite(Param::Limit),
+        ),
+        (
+            good,
+            PortSettings {
+                delay: MAX_DELAY as u8 + 1,
+                ..port
+            },
+            Error::OutOfRange(Param::Delay),
+        ),
+        (
+            good,
+            PortSettings { mass: -1.0, ..port },
+            Error::Negative(Param::Mass),
+        ),
+    ];
+    for (settings, port, error) in cases {
+        assert_eq!(
+            HapticLoop::new(settings, port),
+            Err(error),
+            "{settings:?} {port:?}"
+        );
+    }
+
+    let contact = CouplingContact {
+        point: Vec3::ZERO,
+        normal: Vec3::new(0.0, 0.0, 2.0),
+        anchor: Vec3::ZERO,
+        anchor_velocity: Vec3::ZERO,
+        stiffness: 2000.0,
+        damping: 0.0,
+        max_force: 5.0,
+    };
+    let touches = [
+        (contact, -1.0, Error::Negative(Param::Compliance)),
+        (contact, f32::NAN, Error::NonFinite(Param::Compliance)),
+        (
+            CouplingContact {
+                normal: Vec3::ZERO,
+                ..contact
+            },
+            0.0,
+            Error::OutOfRange(Param::Position),
+        ),
+        (
+            CouplingContact {
+                stiffness: -1.0,
+                ..contact
+            },
+            0.0,
+            Error::Negative(Param::Stiffness),
+        ),
+        (
+            CouplingContact {
+                max_force: 0.0,
+                ..contact
+            },
+            0.0,
+            Error::NonPositive(Param::Limit),
+        ),
+    ];
+    for (c, w, error) in touches {
+        assert_eq!(LocalContact::touching(c, w), Err(error), "{c:?} {w}");
+    }
+    // The normal is taken as a direction: length 2 is length 1.
+    let model = LocalContact::touching(contact, 0.005).unwrap();
+    assert_eq!(model.normal(), Vec3::new(0.0, 0.0, 1.0));
+
+    let mut a = HapticLoop::new(good, port).unwrap();
+    let mut b = a;
+    a.set_model(model);
+    b.set_model(model);
+    let pressed = Tool::new(Vec3::new(0.0, 0.0, 0.001), 0.002);
+    a.tick(Tool::new(Vec3::new(0.0, 0.0, 0.01), 0.002)).unwrap();
+    for bad in [
+        Tool::new(Vec3::new(f32::NAN, 0.0, 0.0), 0.002),
+        Tool::new(Vec3::ZERO, 0.0),
+        Tool::new(Vec3::ZERO, f32::INFINITY),
+    ] {
+        assert!(a.tick(bad).is_err(), "{bad:?}");
+        assert_eq!(a.force(), Vec3::ZERO);
+        assert_eq!(a.coupling_force(), Vec3::ZERO);
+    }
+    assert_eq!(a.tick(pressed), b.tick(pressed));
+}

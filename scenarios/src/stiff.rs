@@ -6,7 +6,7 @@
 //! step near it. Host and firmware print its hash (`hash stiff implicit_euler`); the firmware
 //! counts its step.
 
-use springmesh::contact::{Boundary, ImplicitCoupling, ProxySettings};
+use springmesh::contact::{Boundary, ImplicitCoupling, LocalContact, ProxySettings};
 use springmesh::mesh::Mesh;
 use springmesh::{
     Error, ImplicitEuler, Jacobian, Loads, NewtonSettings, Probe, ProbeSettings, State, Tool, Vec3,
@@ -137,6 +137,13 @@ impl Stiff {
         Ok(-self
             .coupling
             .force(self.state.positions(), self.state.velocities()))
+    }
+
+    /// What the last step leaves the device's loop at the two rates: its local contact
+    /// model (the compliance by one CG solve of the step's assembled matrix).
+    pub fn local_model(&mut self, mesh: &Mesh<'_>) -> Result<LocalContact, Error> {
+        let system = (&self.coupling, &mut self.jacobian);
+        LocalContact::after_assembled_step(&mut self.implicit, mesh, &self.state, DT, system)
     }
 }
 

@@ -22,7 +22,7 @@
 
 use crate::contact::coupling::{checked, CouplingContact, ImplicitCoupling};
 use crate::error::{finite_vec, non_negative, Error, Param};
-use crate::integrate::ImplicitEuler;
+use crate::integrate::{ImplicitEuler, Jacobian};
 use crate::math::Vec3;
 use crate::mesh::Mesh;
 use crate::state::State;
@@ -90,9 +90,9 @@ impl LocalContact {
 
     /// The model after a mesh step with `coupling` in its solve (`ie` the step's own
     /// integrator, `h` its step in s): the compliance by [`ImplicitEuler::compliance`] (one
-    /// CG solve, the same work in contact or not), the free point the contact point moved
-    /// back by what the push at the step's end pressed it in. An empty coupling gives
-    /// [`EMPTY`](Self::EMPTY).
+    /// CG solve, matrix-free, the same work in contact or not), the free point the contact
+    /// point moved back by what the push at the step's end pressed it in. An empty coupling
+    /// gives [`EMPTY`](Self::EMPTY).
     pub fn after_step<const N: usize, const G: usize>(
         ie: &mut ImplicitEuler<N>,
         mesh: &Mesh<'_>,
@@ -101,6 +101,30 @@ impl LocalContact {
         coupling: &ImplicitCoupling<G>,
     ) -> Result<Self, Error> {
         let compliance = ie.compliance(mesh, state, h, coupling);
+        Self::from_step(compliance, state, coupling)
+    }
+
+    /// [`after_step`](Self::after_step) after an
+    /// [`ImplicitEuler::step_assembled`]: the compliance by
+    /// [`ImplicitEuler::compliance_assembled`] on the step's own matrix, a fraction of the
+    /// matrix-free solve's work. Refused with [`Error::Unconfigured`] unless the Jacobian
+    /// was set up for this mesh.
+    pub fn after_assembled_step<const N: usize, const G: usize, const S: usize, const T: usize>(
+        ie: &mut ImplicitEuler<N>,
+        mesh: &Mesh<'_>,
+        state: &State<N>,
+        h: f32,
+        system: (&ImplicitCoupling<G>, &mut Jacobian<N, S, T>),
+    ) -> Result<Self, Error> {
+        let compliance = ie.compliance_assembled(mesh, state, h, (system.0, &mut *system.1))?;
+        Self::from_step(compliance, state, system.0)
+    }
+
+    fn from_step<const N: usize, const G: usize>(
+        compliance: f32,
+        state: &State<N>,
+        coupling: &ImplicitCoupling<G>,
+    ) -> Result<Self, Error> {
         if coupling.shares().is_empty() {
             return Ok(Self::EMPTY);
         }

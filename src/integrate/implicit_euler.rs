@@ -225,17 +225,49 @@ impl<const N: usize> ImplicitEuler<N> {
 
     /// The mesh's compliance (m/N) at `coupling`'s contact point along its normal: how far
     /// the point gives over a step of `h` (s) under 1 N pushed in there, `h^2 s^T J^-1 s`
-    /// with `J = M + h D + h^2 K` the step's own matrix at the state's present positions (the
-    /// coupling's stiffness left out: the haptic loop puts it in series). Solved by the
+    /// with `J = M + h D + h^2 K` the step's matrix rebuilt at the state's present positions
+    /// (the coupling's stiffness left out: the haptic loop puts it in series). Solved by the
     /// step's CG, the settings' CG cap and termination applying; an empty coupling gives 0
     /// after the same work. For a step of soft tissue at 10 ms, `h^2 K` outweighs `M`, and
     /// this is nearly the static compliance; at a small step, the mass's share shows.
+    /// Matrix-free: each CG product rebuilds the volume terms', which on the coarse lobe costs
+    /// more than a whole assembled step; [`compliance_assembled`](Self::compliance_assembled)
+    /// reuses the step's matrix.
     pub fn compliance<const G: usize>(
         &mut self,
         mesh: &Mesh<'_>,
         state: &State<N>,
         h: f32,
         coupling: &ImplicitCoupling<G>,
+    ) -> f32 {
+        self.compliance_with(mesh, state, h, coupling, &mut MatrixFree)
+    }
+
+    /// [`compliance`](Self::compliance) with the matrix `jacobian` holds: the last
+    /// [`step_assembled`](Self::step_assembled)'s own, as it assembled it at that step's
+    /// prediction, not assembled again. Each CG product is then a 3 x 3 multiply a node and
+    /// two an edge. Refused with [`Error::Unconfigured`] unless
+    /// [`Jacobian::set_up`](super::Jacobian::set_up) mapped this mesh.
+    pub fn compliance_assembled<const G: usize, const S: usize, const T: usize>(
+        &mut self,
+        mesh: &Mesh<'_>,
+        state: &State<N>,
+        h: f32,
+        (coupling, jacobian): (&ImplicitCoupling<G>, &mut Jacobian<N, S, T>),
+    ) -> Result<f32, Error> {
+        if !jacobian.is_set_up_for(mesh) {
+            return Err(Error::Unconfigured);
+        }
+        Ok(self.compliance_with(mesh, state, h, coupling, &mut { jacobian }))
+    }
+
+    fn compliance_with<const G: usize>(
+        &mut self,
+        mesh: &Mesh<'_>,
+        state: &State<N>,
+        h: f32,
+        coupling: &ImplicitCoupling<G>,
+        op: &mut dyn Operator,
     ) -> f32 {
         let n = state.node_count().min(mesh.node_count());
         let normal = coupling.contact().normal;
@@ -248,7 +280,7 @@ impl<const N: usize> ImplicitEuler<N> {
             }
         }
         let x = (&state.pos[..n], &state.vel[..n]);
-        self.cg(mesh, x, (View::EMPTY, &mut MatrixFree), h, 0.0);
+        self.cg(mesh, x, (View::EMPTY, op), h, 0.0);
         coupling.shares().iter().fold(0.0, |w, s| {
             let u = self.delta[..n]
                 .get(s.node as usize)

@@ -6,7 +6,8 @@
 //! then the haptic scenario of the STM32F405 firmware (the coarse baked lobe, the probe
 //! pressing) ticks 3 times and its step and a whole tick (touch and step) are counted; last,
 //! the stiff scenario's implicit step (the coarse lobe at 30 kPa with the volume terms, 10 ms,
-//! its 2 kN/m coupling in the solve) is counted after 3 and after 13 steps.
+//! its 2 kN/m coupling in the solve) is counted after 3 and after 13 steps, then the local
+//! contact model it leaves the device's loop and a tick of that loop (`HapticLoop`) on it.
 //! Before each counted call the firmware prints a line naming it; the call runs between the
 //! markers `count_begin` and `count_end` (`scenarios/src/markers.rs`), whose hits QEMU's instruction-counting plugin
 //! logs (`host-tests/tools/qemu-insn-count`); `count.sh` pairs the two and fits.
@@ -18,7 +19,9 @@ use panic_halt as _;
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
+use springmesh::haptic_loop::{HapticLoop, HapticSettings};
 use springmesh::mesh::SquareMesh;
+use springmesh::port::PortSettings;
 use springmesh_scenarios::golden::{self, Scenario};
 use springmesh_scenarios::haptic::{self, Haptic};
 use springmesh_scenarios::markers::counted;
@@ -30,6 +33,13 @@ use springmesh_scenarios::{timing, timing_mesh};
 const BIG: SquareMesh = timing_mesh::mesh(40, 20);
 type Timing =
     Scenario<{ BIG.node_count() }, { BIG.spring_count() }, { timing::BOX.tetrahedron_count() }>;
+
+/// The device's loop at the two rates: 1 kHz, a 5 N limit, a 0.5 N slew.
+const DEVICE: HapticSettings = HapticSettings {
+    dt: 1.0e-3,
+    max_force: 5.0,
+    max_slew: 0.5,
+};
 
 /// The explicit integrators, as indices into `golden::METHODS`.
 const EXPLICIT: [usize; 6] = [0, 1, 2, 3, 7, 8];
@@ -112,6 +122,21 @@ fn main() -> ! {
                     pass
                 );
                 ok &= counted(|| st.step(&mesh)).is_ok();
+            }
+            // The two rates: the model a step leaves, and a device tick on it.
+            hprintln!("count haptic model nodes {} springs {} local_contact", n, s);
+            let model = counted(|| st.local_model(&mesh));
+            ok &= model.is_ok();
+            let mut device = HapticLoop::new(DEVICE, PortSettings::DEFAULT);
+            if let (Ok(model), Ok(device)) = (model, &mut device) {
+                device.set_model(model);
+                for j in 0..2 {
+                    ok &= device.tick(Stiff::tool(k + j)).is_ok();
+                }
+                hprintln!("count haptic tick nodes {} springs {} haptic_loop", n, s);
+                ok &= counted(|| device.tick(Stiff::tool(k + 2))).is_ok();
+            } else {
+                ok = false;
             }
             failures += !ok as u32;
         }
