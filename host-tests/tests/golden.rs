@@ -35,7 +35,7 @@ fn golden_hashes_match_bit_for_bit() {
         6 * METHODS.len()
             + haptic::TOUCHES.len() * haptic::METHODS.len()
             + 2 * fixed_golden::METHODS.len()
-            + 4
+            + 5
     );
     // Each run must reproduce its line, and must have moved the mesh (a hash of a state at
     // rest would prove nothing about the integrator).
@@ -114,6 +114,9 @@ fn golden_hashes_match_bit_for_bit() {
     let mut st: Box<stiff::Stiff> = Box::default();
     let (hash, force) = stiff::run(&mut st).unwrap();
     check("stiff", "implicit_euler", hash, force.z, 1.0);
+    // The same at two rates: the device at 1 kHz on each step's local model.
+    let (hash, force) = stiff::run_two_rate(&mut st).unwrap();
+    check("stiff", "two_rate", hash, force.z, 1.0);
     for (scenario, touch) in haptic::TOUCHES {
         for (k, name) in haptic::METHODS.iter().enumerate() {
             let hash = haptic::run_touching(&mut h, k, touch).unwrap();

@@ -7,7 +7,9 @@
 //! counts its step.
 
 use springmesh::contact::{Boundary, ImplicitCoupling, LocalContact, ProxySettings};
+use springmesh::haptic_loop::{HapticLoop, HapticSettings};
 use springmesh::mesh::Mesh;
+use springmesh::port::PortSettings;
 use springmesh::{
     Error, ImplicitEuler, Jacobian, Loads, NewtonSettings, Probe, ProbeSettings, State, Tool, Vec3,
 };
@@ -18,6 +20,14 @@ pub mod lobe_stiff;
 
 /// The mesh step (s).
 pub const DT: f32 = 0.01;
+/// Device ticks a mesh step in [`run_two_rate`]: 1 kHz.
+pub const DEVICE_TICKS: u32 = 10;
+/// The device's loop in [`run_two_rate`]: 1 kHz, a 5 N limit, a 0.5 N slew a tick.
+pub const DEVICE: HapticSettings = HapticSettings {
+    dt: DT / DEVICE_TICKS as f32,
+    max_force: 5.0,
+    max_slew: 0.5,
+};
 /// Steps of the scenario: 0.5 s down 4 mm, 0.5 s held.
 pub const STEPS: u32 = 100;
 /// The coupling's stiffness (N/m): a desktop haptic device's wall.
@@ -102,7 +112,12 @@ impl Stiff {
     /// The tool at step `k`: from 1 mm above the top down 4 mm into it over 50 steps, then
     /// held.
     pub fn tool(k: u32) -> Tool {
-        let down = (k as f32 / 50.0).min(1.0);
+        Self::tool_at(k as f32)
+    }
+
+    /// The tool `t` steps in (a fraction between steps: the device's ticks).
+    pub fn tool_at(t: f32) -> Tool {
+        let down = (t / 50.0).min(1.0);
         Tool {
             position: Vec3::new(
                 0.0,
@@ -158,6 +173,36 @@ pub fn run(s: &mut Stiff) -> Result<(u64, Vec3), Error> {
         s.touch(&mesh, k)?;
         f = s.step(&mesh)?;
         hash = crate::golden::fnv1a_more(hash, [f.x, f.y, f.z].map(f32::to_bits).into_iter());
+    }
+    let words = s
+        .state
+        .positions()
+        .iter()
+        .chain(s.state.velocities())
+        .flat_map(|v| [v.x, v.y, v.z])
+        .map(f32::to_bits);
+    Ok((crate::golden::fnv1a_more(hash, words), f))
+}
+
+/// The scenario at two rates: each mesh step as [`run`]'s, then its local contact model
+/// handed to a [`HapticLoop`] that ticks [`DEVICE_TICKS`] times before the next step, the
+/// tool moving on between them. The hash of every device tick's force and then the final
+/// state, and the last device force (N).
+pub fn run_two_rate(s: &mut Stiff) -> Result<(u64, Vec3), Error> {
+    let mesh = lobe_stiff::MESH.mesh()?;
+    s.set_up(&mesh)?;
+    let mut device = HapticLoop::new(DEVICE, PortSettings::DEFAULT)?;
+    let mut hash = crate::golden::FNV_OFFSET;
+    let mut f = Vec3::ZERO;
+    for k in 0..STEPS {
+        s.touch(&mesh, k)?;
+        s.step(&mesh)?;
+        device.set_model(s.local_model(&mesh)?);
+        for j in 1..=DEVICE_TICKS {
+            let t = k as f32 + j as f32 / DEVICE_TICKS as f32;
+            f = device.tick(Stiff::tool_at(t))?;
+            hash = crate::golden::fnv1a_more(hash, [f.x, f.y, f.z].map(f32::to_bits).into_iter());
+        }
     }
     let words = s
         .state

@@ -168,6 +168,10 @@ fn main() -> ! {
         Ok((h, _)) => say!("hash stiff implicit_euler {:016x}", h),
         Err(_) => failures += 1,
     }
+    match stiff::run_two_rate(STIFF) {
+        Ok((h, _)) => say!("hash stiff two_rate {:016x}", h),
+        Err(_) => failures += 1,
+    }
 
     failures += stack_report(&mut GOLDEN.square, &mut GOLDEN.tet, &mut GOLDEN.lobe, PROBE);
 

@@ -143,6 +143,10 @@ fn main() -> ! {
         Ok((h, _)) => say!(out, "hash stiff implicit_euler {:016x}", h),
         Err(_) => failures += 1,
     }
+    match stiff::run_two_rate(STIFF) {
+        Ok((h, _)) => say!(out, "hash stiff two_rate {:016x}", h),
+        Err(_) => failures += 1,
+    }
     say!(
         out,
         "stiff scenario: peak stack {} B from the reset stack pointer",
