@@ -174,14 +174,7 @@ pub fn run(s: &mut Stiff) -> Result<(u64, Vec3), Error> {
         f = s.step(&mesh)?;
         hash = crate::golden::fnv1a_more(hash, [f.x, f.y, f.z].map(f32::to_bits).into_iter());
     }
-    let words = s
-        .state
-        .positions()
-        .iter()
-        .chain(s.state.velocities())
-        .flat_map(|v| [v.x, v.y, v.z])
-        .map(f32::to_bits);
-    Ok((crate::golden::fnv1a_more(hash, words), f))
+    Ok((with_state(hash, &s.state), f))
 }
 
 /// The scenario at two rates: each mesh step as [`run`]'s, then its local contact model
@@ -204,12 +197,16 @@ pub fn run_two_rate(s: &mut Stiff) -> Result<(u64, Vec3), Error> {
             hash = crate::golden::fnv1a_more(hash, [f.x, f.y, f.z].map(f32::to_bits).into_iter());
         }
     }
-    let words = s
-        .state
+    Ok((with_state(hash, &s.state), f))
+}
+
+/// `hash` carried on over every position and then every velocity of `state`.
+fn with_state(hash: u64, state: &State<{ lobe_stiff::NODES }>) -> u64 {
+    let words = state
         .positions()
         .iter()
-        .chain(s.state.velocities())
+        .chain(state.velocities())
         .flat_map(|v| [v.x, v.y, v.z])
         .map(f32::to_bits);
-    Ok((crate::golden::fnv1a_more(hash, words), f))
+    crate::golden::fnv1a_more(hash, words)
 }
