@@ -129,6 +129,9 @@ impl HapticLoop {
     /// then the port. Refused for a tool not finite or of radius <= 0, or a force that
     /// overflowed ([`Error::CouplingOverflow`]): then the device gets zero, and the next good
     /// tick starts afresh (its first velocity is zero).
+    ///
+    /// Out of line, once a tick, so that the firmware's report can count its instructions.
+    #[inline(never)]
     pub fn tick(&mut self, tool: Tool) -> Result<Vec3, Error> {
         let s = self.settings;
         let checked = finite_vec(tool.position, Param::Position)

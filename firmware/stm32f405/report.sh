@@ -23,13 +23,16 @@ read -r vectors text rodata data < <(arm-none-eabi-size -A "$elf" |
 begin=$(arm-none-eabi-nm "$elf" | awk '$3=="count_begin"{print $1}')
 end=$(arm-none-eabi-nm "$elf" | awk '$3=="count_end"{print $1}')
 step=$(arm-none-eabi-nm "$elf" | awk '$3=="count_split"{print $1}')
-# The device port's observer and controller, one call of Port::output a tick (from finish).
+# The device port's observer and controller, one call of Port::output a tick.
 read -r port _ < <(arm-none-eabi-nm -C "$elf" | awk '$3=="springmesh::port::Port::output"{print $1}')
+# Its callers: the probe's finish, and the two-rate run's device loop.
 read -r lo size < <(arm-none-eabi-nm -C -S "$elf" | awk '$4=="springmesh::probe::Probe<_>::finish"{print $1, $2}')
 hi=$(printf '%x' $((16#$lo + 16#$size)))
+read -r lo2 size2 < <(arm-none-eabi-nm -C -S "$elf" | awk '$4=="springmesh::haptic_loop::HapticLoop::tick"{print $1, $2}')
+hi2=$(printf '%x' $((16#$lo2 + 16#$size2)))
 out=$(timeout 600 qemu-system-arm -machine netduinoplus2 -nographic \
   -semihosting-config enable=on,target=native -icount shift=4,sleep=off \
-  -plugin "$plugin,mark=0x$begin,mark=0x$end,mark=0x$step,start=0x$port,end=0x$lo:0x$hi,out=target/ticks.hits" \
+  -plugin "$plugin,mark=0x$begin,mark=0x$end,mark=0x$step,start=0x$port,end=0x$lo:0x$hi,end=0x$lo2:0x$hi2,out=target/ticks.hits" \
   -kernel "$elf" | tr -d '\r')
 echo "$out" | grep -q '^done, 0 failures$'
 stack=$(echo "$out" | sed -n 's/.*peak stack \([0-9]*\) B.*$/\1/p' | sort -n | tail -1)

@@ -98,8 +98,9 @@ def main():
                   f"| {100 * est / BUDGET:.0f}% |")
         if port:
             print(f"\nThe device port's observer and controller (`Port::output`, once a tick in the probe's "
-                  f"touch): {min(port):,} to {max(port):,} instructions a call over the run's {len(port):,} "
-                  f"calls, those of the four haptic and proxy loops, a tick each.")
+                  f"touch or the two-rate device loop's): {min(port):,} to {max(port):,} instructions a call "
+                  f"over the run's {len(port):,} calls: the four haptic and proxy loops' and the stiff "
+                  f"scenarios' probe touches, and the two-rate run's device ticks.")
     else:
         for name, lo, hi, est, steps, _ in rows:
             print(f"{name}: steps of {steps} instructions, {lo} to {hi} a tick ({100 * hi / QEMU_BUDGET:.0f}% of "
