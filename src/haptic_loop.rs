@@ -15,10 +15,10 @@
 //! the clamps and one [`Port`] output, whatever the mesh.
 
 use crate::contact::LocalContact;
-use crate::error::{finite_vec, positive, Error, Param};
+use crate::error::Error;
 use crate::force_limit::{check_limit, clamp, limit};
 use crate::math::Vec3;
-use crate::port::{Law, Port, PortSettings};
+use crate::port::{Port, PortSettings};
 use crate::probe::Tool;
 
 /// The device's side of the loop: its tick and its limits.
@@ -134,16 +134,11 @@ impl HapticLoop {
     #[inline(never)]
     pub fn tick(&mut self, tool: Tool) -> Result<Vec3, Error> {
         let s = self.settings;
-        let checked = finite_vec(tool.position, Param::Position)
-            .and_then(|()| positive(tool.radius, Param::Radius));
-        if let Err(e) = checked {
+        if let Err(e) = tool.check() {
             self.interrupt();
             return Err(e);
         }
-        let v = self
-            .last_tool
-            .map_or(Vec3::ZERO, |q| (tool.position - q) * (1.0 / s.dt));
-        let v = if v.is_finite() { v } else { Vec3::ZERO };
+        let v = tool.velocity_from(self.last_tool, s.dt);
         let anchor = tool.position - self.model.normal() * tool.radius;
         let raw = match self.model.force(anchor, v) {
             Ok(f) => f,
@@ -173,16 +168,5 @@ impl HapticLoop {
         self.last = Vec3::ZERO;
         self.last_tool = None;
         self.port.interrupt();
-    }
-}
-
-impl LocalContact {
-    /// The coupling the device feels through this model, for the port.
-    pub(crate) fn law(&self) -> Law {
-        let series = 1.0 / (1.0 + self.stiffness() * self.compliance());
-        Law {
-            stiffness: self.stiffness() * series,
-            damping: self.damping() * series,
-        }
     }
 }

@@ -155,6 +155,25 @@ impl Tool {
     pub const fn new(position: Vec3, radius: f32) -> Self {
         Tool { position, radius }
     }
+
+    /// Refused for a position not finite or a radius not above 0.
+    #[inline(always)]
+    pub(crate) fn check(self) -> Result<(), Error> {
+        finite_vec(self.position, Param::Position)?;
+        positive(self.radius, Param::Radius)
+    }
+
+    /// The tool's velocity (m/s) from `last`, where it was `dt` (s) before; zero with no
+    /// `last` or where the difference is not finite.
+    #[inline(always)]
+    pub(crate) fn velocity_from(self, last: Option<Vec3>, dt: f32) -> Vec3 {
+        let v = last.map_or(Vec3::ZERO, |q| (self.position - q) * (1.0 / dt));
+        if v.is_finite() {
+            v
+        } else {
+            Vec3::ZERO
+        }
+    }
 }
 
 /// A tool probe coupling to at most `G` nodes at once: `28 G` bytes and a few words.
@@ -417,7 +436,7 @@ impl<const G: usize> Probe<G> {
         (stiffness, damping): (f32, f32),
         out: &mut ImplicitCoupling<G>,
     ) -> Result<(), Error> {
-        check_tool(tool)?;
+        tool.check()?;
         let Some(c) = self.contact else {
             // The proxy sees no penetration, but the surface may only have overshot the tool
             // in the last step: the last patch stays, re-anchored, and the solve's
@@ -467,7 +486,7 @@ impl<const G: usize> Probe<G> {
         if !self.configured {
             return Err(Error::Unconfigured);
         }
-        check_tool(tool)?;
+        tool.check()?;
         self.coupled.clear();
         for (i, d) in inside(mesh, state, tool) {
             let _ = self.coupled.push((i, d, Vec3::ZERO));
@@ -549,13 +568,13 @@ impl<const G: usize> Probe<G> {
                 needed: boundary.widest_patch().max(3) as u16,
             })
         } else {
-            check_tool(tool)
+            tool.check()
         };
         if let Err(e) = checked {
             self.safe_state();
             return Err(e);
         }
-        let v_tool = self.tool_velocity(tool.position);
+        let v_tool = tool.velocity_from(self.last_tool, self.settings.device_dt);
         let x = state.positions();
         let (p, r, how) = (tool.position, tool.radius, &self.proxy_settings);
         self.contact = match self.contact {
@@ -624,7 +643,7 @@ impl<const G: usize> Probe<G> {
         search: bool,
     ) -> Result<Vec3, Error> {
         let checked = if self.configured {
-            check_tool(tool)
+            tool.check()
         } else {
             Err(Error::Unconfigured)
         };
@@ -632,7 +651,7 @@ impl<const G: usize> Probe<G> {
             self.safe_state();
             return Err(e);
         }
-        let v_tool = self.tool_velocity(tool.position);
+        let v_tool = tool.velocity_from(self.last_tool, self.settings.device_dt);
         if search {
             self.contact = None;
             self.find_contacts(mesh, state, tool);
@@ -661,17 +680,6 @@ impl<const G: usize> Probe<G> {
 
     /// Tool velocity (m/s) from the last tick's position; zero on the first tick, and after a
     /// jump too large for `f32` (a glitch, not a motion: the coupling starts afresh).
-    fn tool_velocity(&self, p: Vec3) -> Vec3 {
-        let v = self
-            .last_tool
-            .map_or(Vec3::ZERO, |q| (p - q) * (1.0 / self.settings.device_dt));
-        if v.is_finite() {
-            v
-        } else {
-            Vec3::ZERO
-        }
-    }
-
     fn safe_state(&mut self) {
         for c in self.coupled.iter_mut() {
             c.2 = Vec3::ZERO;
@@ -882,11 +890,6 @@ fn inside<'a, const N: usize>(
             let d = *x - tool.position;
             (d.length_squared() < r2 && *w != 0.0).then_some((i as u16, d))
         })
-}
-
-fn check_tool(tool: Tool) -> Result<(), Error> {
-    finite_vec(tool.position, Param::Position)?;
-    positive(tool.radius, Param::Radius)
 }
 
 crate::summary::summary!("Probe", impl[const G: usize] Probe<G>, |p| {

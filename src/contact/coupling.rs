@@ -209,10 +209,11 @@ impl<const G: usize> ImplicitCoupling<G> {
     }
 
     /// The contact point (m) with the nodes at `x`: where it was set, moved by its patch's
-    /// displacement since.
+    /// displacement since. A pass over all `G` slots (an unused one adds zero), so that its
+    /// work does not follow the patch.
     pub fn point(&self, x: &[Vec3]) -> Vec3 {
         let mut point = self.contact.point;
-        for s in self.shares() {
+        for s in &self.slots {
             if let Some(xi) = x.get(s.node as usize) {
                 point += (*xi - s.start) * s.share;
             }
@@ -221,10 +222,10 @@ impl<const G: usize> ImplicitCoupling<G> {
     }
 
     /// The contact point's velocity (m/s) with the nodes moving at `v`: its patch's, by the
-    /// shares.
+    /// shares, over all `G` slots as [`point`](Self::point).
     pub fn point_velocity(&self, v: &[Vec3]) -> Vec3 {
         let mut velocity = Vec3::ZERO;
-        for s in self.shares() {
+        for s in &self.slots {
             if let Some(vi) = v.get(s.node as usize) {
                 velocity += *vi * s.share;
             }
@@ -235,6 +236,11 @@ impl<const G: usize> ImplicitCoupling<G> {
     /// The patch.
     pub fn shares(&self) -> &[Share] {
         self.slots.get(..self.len).unwrap_or(&[])
+    }
+
+    /// All `G` slots: the patch, then unused ones of share 0 on node 0.
+    pub(crate) fn slots(&self) -> &[Share; G] {
+        &self.slots
     }
 
     /// The contact it was set with (its normal normalised).

@@ -25,6 +25,7 @@ use crate::error::{finite_vec, non_negative, Error, Param};
 use crate::integrate::{ImplicitEuler, Jacobian};
 use crate::math::Vec3;
 use crate::mesh::Mesh;
+use crate::port::Law;
 use crate::state::State;
 
 /// The contact a mesh step hands the haptic loop: empty (no force) until a step or a first
@@ -221,5 +222,14 @@ impl LocalContact {
     /// The free contact point (m).
     pub fn free_point(&self) -> Vec3 {
         self.free_point
+    }
+
+    /// The coupling the device feels through this model, for the port.
+    pub(crate) fn law(&self) -> Law {
+        let series = 1.0 / (1.0 + self.stiffness() * self.compliance());
+        Law {
+            stiffness: self.stiffness() * series,
+            damping: self.damping() * series,
+        }
     }
 }

@@ -274,14 +274,14 @@ impl<const N: usize> ImplicitEuler<N> {
         for r in &mut self.r[..n] {
             *r = Vec3::ZERO;
         }
-        for s in coupling.shares() {
+        for s in coupling.slots() {
             if let Some(r) = self.r[..n].get_mut(s.node as usize) {
                 *r += normal * (h * h * s.share);
             }
         }
         let x = (&state.pos[..n], &state.vel[..n]);
         self.cg(mesh, x, (View::EMPTY, op), h, 0.0);
-        coupling.shares().iter().fold(0.0, |w, s| {
+        coupling.slots().iter().fold(0.0, |w, s| {
             let u = self.delta[..n]
                 .get(s.node as usize)
                 .copied()
