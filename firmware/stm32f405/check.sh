@@ -57,3 +57,6 @@ if ! diff <(echo "$out" | grep '^hash ') <(grep -E '^hash (haptic|proxy) ' "$gol
   exit 1
 fi
 echo "RTIC loop hashes equal the host's ($(echo "$out" | grep -c '^hash ') rows)"
+
+# The two rates as two RTIC tasks.
+bash two_rate.sh

@@ -466,3 +466,33 @@ fn multirate_passivity_over_rates_couplings_and_delays() {
         "multirate passivity, 3.5 kPa, mesh 10 ms, device 1 and 4 kHz, couplings 500 to 2,000 N/m, delays 0 to 2: {runs} runs, {ticks} device ticks, forces up to {strongest:.3} N; port energy at least {worst_observed:.3e} J observed, {worst_measured:.3e} J measured; a hold's last 10% at most {worst_hold:.2e} of its first 10% in kinetic energy; a device let go of, at most {worst_rest:.2e}"
     );
 }
+
+/// The two tasks' schedule on the stiff lobe (30 kPa, volume terms, a 2 kN/m coupling): the
+/// mesh at 20 Hz a mesh period behind the device, which ticks at 1 kHz on the last model.
+/// The force held at the end agrees with the one-rate 10 ms run's held force; no tick's
+/// force changes by more than the slew, and once touched no tick is without force.
+#[test]
+fn multirate_pipelined_stiff_lobe_holds_the_one_rate_force() {
+    use springmesh_scenarios::stiff::{self, Stiff, DEVICE};
+    let mut s: Box<Stiff> = Box::default();
+    let (_, one_rate) = stiff::run(&mut s).unwrap();
+    let mut forces = Vec::new();
+    let (_, pipelined) = stiff::run_pipelined_with(&mut s, |f| forces.push(f)).unwrap();
+    let ratio = pipelined.length() / one_rate.length();
+    let jump = forces
+        .windows(2)
+        .map(|w| (w[1] - w[0]).length())
+        .fold(0.0f32, f32::max);
+    let first = forces.iter().position(|f| *f != Vec3::ZERO).unwrap();
+    let zero = forces[first..].iter().filter(|f| **f == Vec3::ZERO).count();
+    println!(
+        "pipelined (mesh 50 ms, 20 Hz, a period behind; device 1 kHz): held force {:.4} N, one rate at 10 ms {:.4} N, ratio {ratio:.4}; first force at tick {first}, {zero} ticks without force after it; largest change a tick {:.1} mN (slew {:.0} mN)",
+        pipelined.length(),
+        one_rate.length(),
+        jump * 1e3,
+        DEVICE.max_slew * 1e3
+    );
+    assert!((ratio - 1.0).abs() < 0.05);
+    assert!(jump <= DEVICE.max_slew * 1.0001);
+    assert_eq!(zero, 0);
+}

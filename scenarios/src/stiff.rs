@@ -28,6 +28,16 @@ pub const DEVICE: HapticSettings = HapticSettings {
     max_force: 5.0,
     max_slew: 0.5,
 };
+/// Device ticks a mesh step in [`run_pipelined`]: the mesh at 20 Hz, each step begun on the
+/// tick it is handed the tool and its model rendered from the tick it was due, one mesh
+/// period later. Under QEMU (62,500 instructions a millisecond) the step and its model take
+/// some 3 million instructions, 48 ms, with the device's ticks preempting them.
+pub const PIPELINE_TICKS: u32 = 50;
+/// The mesh step of [`run_pipelined`] (s): [`PIPELINE_TICKS`] device ticks.
+pub const PIPELINE_DT: f32 = 0.05;
+/// Device ticks of [`run_pipelined`]: 10 s at 1 kHz, the press of [`Stiff::tool_at`] and then
+/// the tool held.
+pub const PIPELINE_RUN: u32 = 10_000;
 /// Steps of the scenario: 0.5 s down 4 mm, 0.5 s held.
 pub const STEPS: u32 = 100;
 /// The coupling's stiffness (N/m): a desktop haptic device's wall.
@@ -58,6 +68,9 @@ pub struct Stiff {
     jacobian: Jacobian<{ lobe_stiff::NODES }, { lobe_stiff::SPRINGS }, { lobe_stiff::TETRAHEDRA }>,
     boundary: Option<Boundary<'static>>,
     last: Option<Vec3>,
+    /// The mesh step (s) set-up gave: [`DT`], or [`PIPELINE_DT`] in [`run_pipelined`]; 0
+    /// before (so that the firmware's static of it is zero bits, `.bss`).
+    dt: f32,
 }
 
 impl Default for Stiff {
@@ -78,11 +91,19 @@ impl Stiff {
             jacobian: Jacobian::new(),
             boundary: None,
             last: None,
+            dt: 0.0,
         }
     }
 
-    /// The lobe at rest under gravity, the proxy on its baked boundary.
+    /// The lobe at rest under gravity, the proxy on its baked boundary, its step [`DT`].
     pub fn set_up(&mut self, mesh: &Mesh<'_>) -> Result<(), Error> {
+        self.set_up_at(mesh, DT)
+    }
+
+    /// [`set_up`](Self::set_up) with a mesh step of `dt` (s).
+    pub fn set_up_at(&mut self, mesh: &Mesh<'_>, dt: f32) -> Result<(), Error> {
+        springmesh::integrate::check_step(dt)?;
+        self.dt = dt;
         self.boundary = Some(Boundary::new(
             &lobe_stiff::BOUNDARY,
             &lobe_stiff::BOUNDARY_NEIGHBOURS,
@@ -130,35 +151,48 @@ impl Stiff {
 
     /// The proxy's contact for the tool at step `k`, into the coupling.
     pub fn touch(&mut self, mesh: &Mesh<'_>, k: u32) -> Result<(), Error> {
-        let tool = Self::tool(k);
+        self.touch_with(mesh, Self::tool(k))
+    }
+
+    /// The proxy's contact for `tool`, into the coupling; its velocity from the last touch's,
+    /// one mesh step before.
+    pub fn touch_with(&mut self, mesh: &Mesh<'_>, tool: Tool) -> Result<(), Error> {
         let Some(b) = &self.boundary else {
             return Err(Error::Unconfigured);
         };
         self.probe.surface_tick(mesh, b, &self.state, tool)?;
         let v = self
             .last
-            .map_or(Vec3::ZERO, |p| (tool.position - p) * (1.0 / DT));
+            .map_or(Vec3::ZERO, |p| (tool.position - p) * (1.0 / self.dt));
         self.last = Some(tool.position);
         self.probe
             .implicit_coupling(&self.state, tool, v, (COUPLING, 0.0), &mut self.coupling)
     }
 
-    /// One mesh step of [`DT`] with the coupling in the solve: the device force (N), the
+    /// One mesh step with the coupling in the solve: the device force (N), the
     /// opposite of the coupling's force on the mesh at the step's end.
     pub fn step(&mut self, mesh: &Mesh<'_>) -> Result<Vec3, Error> {
         let system = (&self.coupling, &mut self.jacobian);
         self.implicit
-            .step_assembled(mesh, &self.loads, &mut self.state, DT, system)?;
+            .step_assembled(mesh, &self.loads, &mut self.state, self.dt, system)?;
         Ok(-self
             .coupling
             .force(self.state.positions(), self.state.velocities()))
+    }
+
+    /// The mesh task's work for the step begun at device tick `k` of [`run_pipelined`]: the
+    /// contact for the tool there, the step and its local model.
+    pub fn mesh_task(&mut self, mesh: &Mesh<'_>, k: u32) -> Result<LocalContact, Error> {
+        self.touch_with(mesh, pipeline_tool(k))?;
+        self.step(mesh)?;
+        self.local_model(mesh)
     }
 
     /// What the last step leaves the device's loop at the two rates: its local contact
     /// model (the compliance by one CG solve of the step's assembled matrix).
     pub fn local_model(&mut self, mesh: &Mesh<'_>) -> Result<LocalContact, Error> {
         let system = (&self.coupling, &mut self.jacobian);
-        LocalContact::after_assembled_step(&mut self.implicit, mesh, &self.state, DT, system)
+        LocalContact::after_assembled_step(&mut self.implicit, mesh, &self.state, self.dt, system)
     }
 }
 
@@ -198,6 +232,49 @@ pub fn run_two_rate(s: &mut Stiff) -> Result<(u64, Vec3), Error> {
         }
     }
     Ok((with_state(hash, &s.state), f))
+}
+
+/// The tool at device tick `k` of [`run_pipelined`]: [`Stiff::tool_at`] in device time.
+pub fn pipeline_tool(k: u32) -> Tool {
+    Stiff::tool_at(k as f32 / DEVICE_TICKS as f32)
+}
+
+/// The two rates as two tasks run them, in order: every [`PIPELINE_TICKS`] device ticks the
+/// device's loop takes the model of the mesh step begun one mesh period before and hands
+/// the mesh the tool, whose step of [`PIPELINE_DT`] runs while the device ticks on. The
+/// STM32F405's two-task firmware runs this schedule with the mesh in a task of its own and
+/// prints the same hash: of every device tick's force, then the final state. Also the last
+/// device force (N).
+pub fn run_pipelined(s: &mut Stiff) -> Result<(u64, Vec3), Error> {
+    run_pipelined_with(s, |_| ())
+}
+
+/// [`run_pipelined`], handing `each` every device tick's force (N).
+pub fn run_pipelined_with(s: &mut Stiff, mut each: impl FnMut(Vec3)) -> Result<(u64, Vec3), Error> {
+    let mesh = lobe_stiff::MESH.mesh()?;
+    s.set_up_at(&mesh, PIPELINE_DT)?;
+    let mut device = HapticLoop::new(DEVICE, PortSettings::DEFAULT)?;
+    let mut pending = None;
+    let mut hash = crate::golden::FNV_OFFSET;
+    let mut f = Vec3::ZERO;
+    for k in 0..PIPELINE_RUN {
+        if k % PIPELINE_TICKS == 0 {
+            if let Some(model) = pending.take() {
+                device.set_model(model);
+            }
+            pending = Some(s.mesh_task(&mesh, k)?);
+        }
+        f = device.tick(pipeline_tool(k))?;
+        each(f);
+        hash = crate::golden::fnv1a_more(hash, [f.x, f.y, f.z].map(f32::to_bits).into_iter());
+    }
+    Ok((with_state(hash, &s.state), f))
+}
+
+/// `hash` carried on over `s`'s state: the end of [`run_pipelined`]'s hash, for a firmware
+/// that hashes the device forces in one task and steps the mesh in another.
+pub fn hash_state(hash: u64, s: &Stiff) -> u64 {
+    with_state(hash, &s.state)
 }
 
 /// `hash` carried on over every position and then every velocity of `state`.

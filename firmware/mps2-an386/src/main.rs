@@ -172,6 +172,10 @@ fn main() -> ! {
         Ok((h, _)) => say!("hash stiff two_rate {:016x}", h),
         Err(_) => failures += 1,
     }
+    match stiff::run_pipelined(STIFF) {
+        Ok((h, _)) => say!("hash stiff pipelined {:016x}", h),
+        Err(_) => failures += 1,
+    }
 
     failures += stack_report(&mut GOLDEN.square, &mut GOLDEN.tet, &mut GOLDEN.lobe, PROBE);
 

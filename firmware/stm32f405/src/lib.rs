@@ -13,6 +13,22 @@ pub mod timebase;
 pub mod usart;
 
 use clock::{Clock, Source};
+use cortex_m::peripheral::{DCB, DWT};
+use report::Out;
+use stm32f4::stm32f405::{FLASH, GPIOA, RCC, USART1};
+
+/// The chip as every firmware here starts it: the clock (168 MHz from the PLL, or what the
+/// emulator gives), the output on USART1 (or defmt) and the cycle counter.
+pub fn bring_up(
+    (rcc, flash): (&RCC, &FLASH),
+    (usart, gpioa): (USART1, &GPIOA),
+    (dcb, dwt): (&mut DCB, &mut DWT),
+) -> (Clock, Out) {
+    let clock = clock::init(rcc, flash);
+    let out = Out::new(usart, gpioa, rcc, clock.apb2);
+    cycles::enable(dcb, dwt);
+    (clock, out)
+}
 
 /// Ends a run: exits QEMU or the debugger's session with success when `failures` is 0. On a
 /// board running alone, semihosting's exit (a breakpoint a debugger or QEMU answers) would

@@ -35,7 +35,7 @@ use springmesh_scenarios::golden::{self, ContactScenario, SquareScenario, TetSce
 use springmesh_scenarios::stiff::{self, Stiff};
 use springmesh_scenarios::{haptic, stack};
 use springmesh_stm32f405::report::Out;
-use springmesh_stm32f405::{clock, cycles, say, tick};
+use springmesh_stm32f405::{say, tick};
 
 /// The golden scenarios' storage, one static.
 struct Goldens {
@@ -78,14 +78,16 @@ fn main() -> ! {
     // keeps take()'s unwrap out.
     #[allow(unsafe_code)]
     let dp = unsafe { stm32f4::stm32f405::Peripherals::steal() };
-    let clock = clock::init(&dp.RCC, &dp.FLASH);
-    let mut out = Out::new(dp.USART1, &dp.GPIOA, &dp.RCC, clock.apb2);
-    say!(out, "clock {} Hz, {}", clock.sysclk, clock.name());
     // SAFETY: the only code that touches the core peripherals; steal() instead of take()
     // keeps take()'s unwrap out.
     #[allow(unsafe_code)]
     let mut cp = unsafe { cortex_m::Peripherals::steal() };
-    cycles::enable(&mut cp.DCB, &mut cp.DWT);
+    let (clock, mut out) = springmesh_stm32f405::bring_up(
+        (&dp.RCC, &dp.FLASH),
+        (dp.USART1, &dp.GPIOA),
+        (&mut cp.DCB, &mut cp.DWT),
+    );
+    say!(out, "clock {} Hz, {}", clock.sysclk, clock.name());
 
     let mut failures = hashes(&mut out, "square", golden::square, &mut GOLDEN.square);
     failures += hashes(&mut out, "tet", golden::tet, &mut GOLDEN.tet);
@@ -145,6 +147,10 @@ fn main() -> ! {
     }
     match stiff::run_two_rate(STIFF) {
         Ok((h, _)) => say!(out, "hash stiff two_rate {:016x}", h),
+        Err(_) => failures += 1,
+    }
+    match stiff::run_pipelined(STIFF) {
+        Ok((h, _)) => say!(out, "hash stiff pipelined {:016x}", h),
         Err(_) => failures += 1,
     }
     say!(

@@ -62,6 +62,8 @@ fn main() {
     println!("hash stiff implicit_euler {hash:016x}");
     let (hash, _) = stiff::run_two_rate(&mut st).expect("two-rate scenario failed");
     println!("hash stiff two_rate {hash:016x}");
+    let (hash, _) = stiff::run_pipelined(&mut st).expect("pipelined scenario failed");
+    println!("hash stiff pipelined {hash:016x}");
     let mut fx: Box<FixedScenario> = Box::default();
     for (name, method) in fixed_golden::METHODS {
         let h = fixed_golden::square(&mut fx, method).expect("fixed square scenario failed");

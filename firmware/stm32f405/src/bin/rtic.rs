@@ -23,11 +23,11 @@ mod app {
     use springmesh::mesh::Mesh;
     use springmesh_scenarios::golden;
     use springmesh_scenarios::haptic::{self, Haptic};
-    use springmesh_stm32f405::clock::{self, Clock};
+    use springmesh_stm32f405::clock::Clock;
     use springmesh_stm32f405::report::Out;
+    use springmesh_stm32f405::say;
     use springmesh_stm32f405::tick::{self, Run};
     use springmesh_stm32f405::timebase::{End, SysTickBase, Tim2Base};
-    use springmesh_stm32f405::{cycles, say};
 
     /// The loop: the scenario, the mesh it steps, and what the ticks did.
     pub struct Loop {
@@ -62,9 +62,11 @@ mod app {
     fn init(cx: init::Context) -> (Shared, Local) {
         let dp = cx.device;
         let mut core = cx.core;
-        let clock = clock::init(&dp.RCC, &dp.FLASH);
-        let out = Out::new(dp.USART1, &dp.GPIOA, &dp.RCC, clock.apb2);
-        cycles::enable(&mut core.DCB, &mut core.DWT);
+        let (clock, out) = springmesh_stm32f405::bring_up(
+            (&dp.RCC, &dp.FLASH),
+            (dp.USART1, &dp.GPIOA),
+            (&mut core.DCB, &mut core.DWT),
+        );
         let lp = Loop {
             haptic: cx.local.haptic,
             mesh: None,
