@@ -469,8 +469,12 @@ fn multirate_passivity_over_rates_couplings_and_delays() {
 
 /// The two tasks' schedule on the stiff lobe (30 kPa, volume terms, a 2 kN/m coupling): the
 /// mesh at 20 Hz a mesh period behind the device, which ticks at 1 kHz on the last model.
-/// The force held at the end agrees with the one-rate 10 ms run's held force; no tick's
-/// force changes by more than the slew, and once touched no tick is without force.
+/// The force held at the end agrees with the one-rate 10 ms run's held force, and once
+/// touched no tick is without force. The mesh takes the contact within a margin of the
+/// surface, so the device has the surface's model before it gets there: its force comes in
+/// smoothly, at a tenth of the slew a tick at most (taken at first touch, the contact's first
+/// model would come a mesh period late, the tool by then half a millimetre in, and its force
+/// would jump by the whole slew).
 #[test]
 fn multirate_pipelined_stiff_lobe_holds_the_one_rate_force() {
     use springmesh_scenarios::stiff::{self, Stiff, DEVICE};
@@ -493,6 +497,6 @@ fn multirate_pipelined_stiff_lobe_holds_the_one_rate_force() {
         DEVICE.max_slew * 1e3
     );
     assert!((ratio - 1.0).abs() < 0.05);
-    assert!(jump <= DEVICE.max_slew * 1.0001);
+    assert!(jump <= 0.1 * DEVICE.max_slew);
     assert_eq!(zero, 0);
 }

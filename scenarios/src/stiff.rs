@@ -35,6 +35,10 @@ pub const DEVICE: HapticSettings = HapticSettings {
 pub const PIPELINE_TICKS: u32 = 50;
 /// The mesh step of [`run_pipelined`] (s): [`PIPELINE_TICKS`] device ticks.
 pub const PIPELINE_DT: f32 = 0.05;
+/// The margin (m) within which [`run_pipelined`]'s mesh takes the contact
+/// ([`Stiff::touch_with`]): four mesh periods of the press's 10 mm/s, so that the first model
+/// holding the surface is the device's before the tool reaches it.
+pub const PIPELINE_MARGIN: f32 = 0.002;
 /// Device ticks of [`run_pipelined`]: 10 s at 1 kHz, the press of [`Stiff::tool_at`] and then
 /// the tool held.
 pub const PIPELINE_RUN: u32 = 10_000;
@@ -151,16 +155,20 @@ impl Stiff {
 
     /// The proxy's contact for the tool at step `k`, into the coupling.
     pub fn touch(&mut self, mesh: &Mesh<'_>, k: u32) -> Result<(), Error> {
-        self.touch_with(mesh, Self::tool(k))
+        self.touch_with(mesh, Self::tool(k), 0.0)
     }
 
     /// The proxy's contact for `tool`, into the coupling; its velocity from the last touch's,
-    /// one mesh step before.
-    pub fn touch_with(&mut self, mesh: &Mesh<'_>, tool: Tool) -> Result<(), Error> {
+    /// one mesh step before. The proxy takes the contact for the tool's sphere grown by
+    /// `margin` (m): within it of the surface, the coupling is set but clear (pushing only, it
+    /// adds nothing to the step), and the local model it leaves holds the surface's plane, so
+    /// that a device between steps feels the surface the tick it reaches it.
+    pub fn touch_with(&mut self, mesh: &Mesh<'_>, tool: Tool, margin: f32) -> Result<(), Error> {
         let Some(b) = &self.boundary else {
             return Err(Error::Unconfigured);
         };
-        self.probe.surface_tick(mesh, b, &self.state, tool)?;
+        let reach = Tool::new(tool.position, tool.radius + margin);
+        self.probe.surface_tick(mesh, b, &self.state, reach)?;
         let v = self
             .last
             .map_or(Vec3::ZERO, |p| (tool.position - p) * (1.0 / self.dt));
@@ -183,7 +191,7 @@ impl Stiff {
     /// The mesh task's work for the step begun at device tick `k` of [`run_pipelined`]: the
     /// contact for the tool there, the step and its local model.
     pub fn mesh_task(&mut self, mesh: &Mesh<'_>, k: u32) -> Result<LocalContact, Error> {
-        self.touch_with(mesh, pipeline_tool(k))?;
+        self.touch_with(mesh, pipeline_tool(k), PIPELINE_MARGIN)?;
         self.step(mesh)?;
         self.local_model(mesh)
     }
