@@ -562,17 +562,26 @@ struct Held {
     lost_at: f64,
     inverted: usize,
     jump: f64,
+    /// How far in (m) the force first changed by over 10 mN in a tick, or infinity.
+    rough_from: f64,
 }
 
 fn held(samples: &[springmesh_host_tests::surface::Sample], top: f64) -> Held {
     let first = samples.iter().position(|s| s.force != Vec3::ZERO);
-    let mut h = Held::default();
+    let mut h = Held {
+        rough_from: f64::INFINITY,
+        ..Held::default()
+    };
     let Some(first) = first else {
         h.zero = usize::MAX;
         return h;
     };
     for w in samples[first..].windows(2) {
-        h.jump = h.jump.max((w[1].force - w[0].force).length() as f64);
+        let change = (w[1].force - w[0].force).length() as f64;
+        h.jump = h.jump.max(change);
+        if change > 0.010 {
+            h.rough_from = h.rough_from.min(top - w[1].bottom);
+        }
         if w[1].inverted {
             h.inverted += 1;
         } else if w[1].force == Vec3::ZERO {
@@ -621,11 +630,13 @@ fn presses_keep_the_surface<const M: usize, const G: usize>(
     for radius in [0.002f32, 0.004, 0.006] {
         let of = out.iter().filter(|(r, _)| *r == radius);
         println!(
-            "{name}, {} mm tool: {} presses to 15 mm at {} mm/s, {} with zero-force ticks while the mesh is whole",
+            "{name}, {} mm tool: {} presses to 15 mm at {} mm/s, {} with zero-force ticks while the mesh is whole; largest change of force a tick {:.1} mN, none over 10 mN down to {:.2} mm in",
             radius * 1e3,
             of.clone().count(),
             speed * 1e3,
-            of.filter(|(_, h)| h.zero > 0).count()
+            of.clone().filter(|(_, h)| h.zero > 0).count(),
+            of.clone().map(|(_, h)| h.jump).fold(0.0, f64::max) * 1e3,
+            of.clone().map(|(_, h)| h.rough_from).fold(f64::INFINITY, f64::min) * 1e3
         );
     }
     println!("{name}: {broken} presses lost the force where a tetrahedron had turned inside out under the tool; largest change of force a tick {worst_jump:.4} N");
@@ -648,7 +659,7 @@ fn safety_proxy_deep_presses_keep_the_surface_on_the_coarse_lobe() {
 }
 
 /// The 840-node lobe at half its safe step, at rest, under its own patch: 5 mm/s presses to 15 mm
-/// keep the surface while the mesh is whole (issue 33, item 8).
+/// keep the surface while the mesh is whole, and are smooth to 4 mm in (issue 33, item 8).
 #[test]
 fn safety_proxy_presses_on_the_fine_lobe_keep_the_surface_and_do_not_chatter() {
     use springmesh_host_tests::golden::lobe;
@@ -678,6 +689,9 @@ fn safety_proxy_presses_on_the_fine_lobe_keep_the_surface_and_do_not_chatter() {
     assert!(hanging > 0.05);
     let (presses, _) = presses_keep_the_surface("840-node lobe", &fine, &grid(6e-3), 0.005);
     assert_eq!(lost(&presses), 0);
+    // Smooth, no tick's force changing by over 10 mN, to 4 mm in with every tool; past that the
+    // springs-only surface folds under the tool, and the force swings up to the slew.
+    assert!(presses.iter().all(|(_, h)| h.rough_from >= 0.004));
 }
 
 /// A press into the coarse lobe's side: the tool from `y` = 30 mm (or -30) at `(x, z)`
