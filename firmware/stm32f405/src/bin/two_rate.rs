@@ -93,6 +93,8 @@ mod app {
         worst_length: u64,
         /// The largest change of the device force between ticks (N).
         jump: f32,
+        /// The lowest energy (J) the port observed put in by the device.
+        lowest: f32,
         last: Vec3,
         /// Waiting for its first period, which the set-up may have held back.
         armed: bool,
@@ -130,6 +132,7 @@ mod app {
             steps: 0,
             worst_length: 0,
             jump: 0.0,
+            lowest: 0.0,
             last: Vec3::ZERO,
             armed: false,
             active: false,
@@ -181,6 +184,7 @@ mod app {
                     d.run = Run::NONE;
                     (d.overruns, d.steps, d.jump, d.last) = (0, 0, 0.0, Vec3::ZERO);
                     d.worst_length = 0;
+                    d.lowest = 0.0;
                     d.armed = d.device.is_some();
                     d.armed
                 });
@@ -191,11 +195,18 @@ mod app {
             while cx.shared.dev.lock(|d| d.armed || d.active) || BUSY.load(Ordering::Acquire) {
                 cortex_m::asm::wfi();
             }
-            let d = cx
-                .shared
-                .dev
-                .lock(|d| (d.hash, d.run, d.overruns, d.steps, d.jump, d.worst_length));
-            let (hash, run, overruns, steps, jump, worst_length) = d;
+            let d = cx.shared.dev.lock(|d| {
+                (
+                    d.hash,
+                    d.run,
+                    d.overruns,
+                    d.steps,
+                    d.jump,
+                    d.worst_length,
+                    d.lowest,
+                )
+            });
+            let (hash, run, overruns, steps, jump, worst_length, lowest) = d;
             let hash = cx.shared.stiff.lock(|s| stiff::hash_state(hash, s));
             let errors = run.errors + MESH_ERRORS.load(Ordering::Relaxed);
             let period = PERIOD.load(Ordering::Relaxed).max(1) as u64;
@@ -205,7 +216,7 @@ mod app {
             }
             say!(
                 out,
-                "two_rate {}: {} device ticks at 1 kHz, {} late, longest tick {}.{:03} periods ({} QEMU instructions); {} mesh steps of {} ms ({} QEMU instructions at most, its own), {} periods without a new model, longest mesh step {} ticks; {} errors; largest change of force a tick {} uN",
+                "two_rate {}: {} device ticks at 1 kHz, {} late, longest tick {}.{:03} periods ({} QEMU instructions); {} mesh steps of {} ms ({} QEMU instructions at most, its own), {} periods without a new model, longest mesh step {} ticks; {} errors; largest change of force a tick {} uN; port energy at least {} nJ",
                 name,
                 run.ticks,
                 run.missed,
@@ -218,7 +229,8 @@ mod app {
                 overruns,
                 MESH_WORST.load(Ordering::Relaxed),
                 errors,
-                (jump * 1.0e6) as u32
+                (jump * 1.0e6) as u32,
+                (lowest * 1.0e9) as i32
             );
             let stalled_as_made = if stall == u32::MAX {
                 overruns == 0
@@ -229,7 +241,8 @@ mod app {
                 + errors
                 + (run.ticks != PIPELINE_RUN) as u32
                 + (!stalled_as_made) as u32
-                + (jump > DEVICE.max_slew * 1.0001) as u32;
+                + (jump > DEVICE.max_slew * 1.0001) as u32
+                + (lowest < -1.0e-6) as u32;
         }
         say!(
             out,
@@ -279,6 +292,7 @@ mod app {
                     d.hash = fnv1a_more(d.hash, [f.x, f.y, f.z].map(f32::to_bits).into_iter());
                     d.jump = d.jump.max((f - d.last).length());
                     d.last = f;
+                    d.lowest = d.lowest.min(device.port().energy());
                 }
                 Err(_) => d.run.errors += 1,
             }
