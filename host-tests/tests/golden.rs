@@ -35,7 +35,7 @@ fn golden_hashes_match_bit_for_bit() {
         6 * METHODS.len()
             + haptic::TOUCHES.len() * haptic::METHODS.len()
             + 2 * fixed_golden::METHODS.len()
-            + 5
+            + 6
     );
     // Each run must reproduce its line, and must have moved the mesh (a hash of a state at
     // rest would prove nothing about the integrator).
@@ -117,6 +117,9 @@ fn golden_hashes_match_bit_for_bit() {
     // The same at two rates: the device at 1 kHz on each step's local model.
     let (hash, force) = stiff::run_two_rate(&mut st).unwrap();
     check("stiff", "two_rate", hash, force.z, 1.0);
+    // The two tasks' schedule, the mesh a period behind the device.
+    let (hash, force) = stiff::run_pipelined(&mut st).unwrap();
+    check("stiff", "pipelined", hash, force.z, 1.0);
     for (scenario, touch) in haptic::TOUCHES {
         for (k, name) in haptic::METHODS.iter().enumerate() {
             let hash = haptic::run_touching(&mut h, k, touch).unwrap();
