@@ -110,9 +110,10 @@
 //! RAM a node and none a spring, and no function keeps a stack frame over 1 KiB; the firmware
 //! in `firmware/mps2-an386` shows the whole loop and reports both.
 //!
-//! On hard-float Cortex-M the spring loop and the explicit integrators' node passes are Thumb-2
-//! assembly doing the Rust loops' operations in their order (bit for bit the host's results):
-//! 49 instructions a spring and 34 to 44 a node. For a 1 kHz loop on an M4F, wrap the
+//! On hard-float Cortex-M the spring loop, the explicit integrators' node passes and the
+//! implicit step's block product are Thumb-2 assembly doing the Rust loops' operations in their
+//! order (bit for bit the host's results): 49 instructions a spring and 34 to 44 a node, and a
+//! CG product 51 an edge and 24 a node. For a 1 kHz loop on an M4F, wrap the
 //! integrator in [`Refined`](integrate::Refined): no square root or division in the spring
 //! loop, the forces equal to f32 rounding ([`lengths`]).
 #![no_std]
@@ -131,6 +132,7 @@ pub struct ReadmeDoctests;
 #[doc = include_str!("../docs/reproduction.md")]
 pub struct ReproductionDoctests;
 
+mod block_loop;
 pub mod contact;
 pub mod error;
 pub mod fixed;

@@ -108,7 +108,7 @@ impl NewtonSettings {
 /// identity with zero residual. Stable at any step for linear springs, and it damps energy
 /// numerically: the price of the large step.
 ///
-/// Scratch: five vectors and one scalar per node (`64 N` bytes), here, on fixed capacity.
+/// Scratch: five vectors and two scalars per node (`68 N` bytes), here, on fixed capacity.
 /// The velocity is carried from iteration to iteration (`v += delta / h`), never rebuilt as
 /// `(x - x_n) / h`, which would lose every motion below half an ulp of the position.
 ///
@@ -140,7 +140,7 @@ impl NewtonSettings {
 pub struct ImplicitEuler<const N: usize> {
     /// All zero bits until set: then [`NewtonSettings::DEFAULT`] applies. Zero bits let a
     /// `static` of this integrator live in `.bss` instead of `.data`, whose load image would
-    /// cost `64 N` bytes of flash.
+    /// cost `68 N` bytes of flash.
     settings: NewtonSettings,
     /// Velocities at the start of the step (m/s).
     v0: [Vec3; N],
@@ -154,6 +154,9 @@ pub struct ImplicitEuler<const N: usize> {
     delta: [Vec3; N],
     /// Jacobi preconditioner `m_i + sum (h c + h^2 k)` (kg); 0 for a pinned node.
     diag: [f32; N],
+    /// `1 / diag` (1/kg), 0 where `diag` is not positive: once a solve, not a division a node
+    /// in every iteration.
+    inverse: [f32; N],
 }
 
 impl<const N: usize> Default for ImplicitEuler<N> {
@@ -171,7 +174,7 @@ impl<const N: usize> ImplicitEuler<N> {
     }
 
     /// An implicit Euler integrator with [`NewtonSettings::DEFAULT`]. `const`, so that its
-    /// `64 N` bytes of scratch can live in a `static`; change the settings in place with
+    /// `68 N` bytes of scratch can live in a `static`; change the settings in place with
     /// [`set_settings`](Self::set_settings).
     pub const fn new() -> Self {
         ImplicitEuler {
@@ -182,6 +185,7 @@ impl<const N: usize> ImplicitEuler<N> {
             q: [Vec3::ZERO; N],
             delta: [Vec3::ZERO; N],
             diag: [0.0; N],
+            inverse: [0.0; N],
         }
     }
 
@@ -312,24 +316,26 @@ impl<const N: usize> ImplicitEuler<N> {
         }
         op.add_preconditioner(m, x, h, &mut self.diag[..n]);
         coupling.add_diagonal((h * h, h), &mut self.diag[..n]);
-        let inv = |d: f32| if d > 0.0 { 1.0 / d } else { 0.0 };
+        for (i, d) in self.inverse[..n].iter_mut().zip(&self.diag[..n]) {
+            *i = if *d > 0.0 { 1.0 / *d } else { 0.0 };
+        }
         let mut rz = 0.0;
-        for (((u, r), p), d) in self.delta[..n]
+        for (((u, r), p), (d, i)) in self.delta[..n]
             .iter_mut()
             .zip(&mut self.r[..n])
             .zip(&mut self.p[..n])
-            .zip(&self.diag[..n])
+            .zip(self.diag[..n].iter().zip(&self.inverse[..n]))
         {
             *u = Vec3::ZERO;
             *r = *r * if *d > 0.0 { 1.0 } else { 0.0 };
-            *p = *r * inv(*d);
+            *p = *r * *i;
             rz += r.dot(*p);
         }
         let rz0 = rz;
         let mut iterations = 0;
         for _ in 0..self.settings().cg_iterations {
-            let rr: f32 = self.r[..n].iter().map(|r| r.length_squared()).sum();
-            if !fixed && rr <= tol * tol {
+            // The residual's norm only where a tolerance can stop the solve.
+            if !fixed && self.r[..n].iter().map(|r| r.length_squared()).sum::<f32>() <= tol * tol {
                 break;
             }
             iterations += 1;
@@ -344,15 +350,15 @@ impl<const N: usize> ImplicitEuler<N> {
             // instead of dividing 0 by 0.
             let alpha = if pq > 0.0 { rz / pq } else { 0.0 };
             let mut rz_new = 0.0;
-            for (((u, r), (p, q)), d) in self.delta[..n]
+            for (((u, r), (p, q)), i) in self.delta[..n]
                 .iter_mut()
                 .zip(&mut self.r[..n])
                 .zip(self.p[..n].iter().zip(&self.q[..n]))
-                .zip(&self.diag[..n])
+                .zip(&self.inverse[..n])
             {
                 *u = u.mul_add(*p, alpha);
                 *r = r.mul_add(*q, -alpha);
-                rz_new += r.length_squared() * inv(*d);
+                rz_new += r.length_squared() * *i;
             }
             let beta = if rz > 0.0 { rz_new / rz } else { 0.0 };
             rz = rz_new;
@@ -365,12 +371,12 @@ impl<const N: usize> ImplicitEuler<N> {
             } else {
                 0.0
             };
-            for ((p, r), d) in self.p[..n]
+            for ((p, r), i) in self.p[..n]
                 .iter_mut()
                 .zip(&self.r[..n])
-                .zip(&self.diag[..n])
+                .zip(&self.inverse[..n])
             {
-                *p = (*r * inv(*d)).mul_add(*p, beta) * live;
+                *p = (*r * *i).mul_add(*p, beta) * live;
             }
             if !fixed && live == 0.0 {
                 // Converged as far as f32 goes: in tolerance mode, stop here.

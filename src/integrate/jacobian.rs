@@ -12,6 +12,7 @@
 //! is then a 3 x 3 multiply a node and two an edge: loads, multiplies and adds. The caller
 //! owns the storage, sized by the mesh's capacities: `24 N + 36 S + 12 T` bytes.
 
+use crate::block_loop::add_product;
 use crate::error::{Capacity, Error};
 use crate::math::{sqrt, Vec3};
 use crate::mesh::Mesh;
@@ -164,37 +165,10 @@ impl<const N: usize, const S: usize, const T: usize> Jacobian<N, S, T> {
         }
     }
 
-    /// `q += (h D + h^2 K) p`, from the last [`assemble`](Self::assemble) of `mesh`.
+    /// `q += (h D + h^2 K) p`, from the last [`assemble`](Self::assemble) of `mesh`
+    /// ([`block_loop`](crate::block_loop)).
     pub(crate) fn add_product(&self, mesh: &Mesh<'_>, p: &[Vec3], q: &mut [Vec3]) {
-        for ((qi, pi), b) in q.iter_mut().zip(p).zip(&self.nodes) {
-            let [xx, yy, zz, xy, xz, yz] = *b;
-            *qi += Vec3::new(
-                xx * pi.x + xy * pi.y + xz * pi.z,
-                xy * pi.x + yy * pi.y + yz * pi.z,
-                xz * pi.x + yz * pi.y + zz * pi.z,
-            );
-        }
-        for (s, e) in mesh.springs().iter().zip(&self.edges) {
-            let (i, j) = (s.i as usize, s.j as usize);
-            let (Some(pi), Some(pj)) = (p.get(i).copied(), p.get(j).copied()) else {
-                continue;
-            };
-            let [a, b, c, d, f, g, k, l, m] = *e;
-            if let Some(qi) = q.get_mut(i) {
-                *qi += Vec3::new(
-                    a * pj.x + b * pj.y + c * pj.z,
-                    d * pj.x + f * pj.y + g * pj.z,
-                    k * pj.x + l * pj.y + m * pj.z,
-                );
-            }
-            if let Some(qj) = q.get_mut(j) {
-                *qj += Vec3::new(
-                    a * pi.x + d * pi.y + k * pi.z,
-                    b * pi.x + f * pi.y + l * pi.z,
-                    c * pi.x + g * pi.y + m * pi.z,
-                );
-            }
-        }
+        add_product(mesh, (&self.nodes, &self.edges), p, q);
     }
 
     /// A third of each node block's trace (kg) into `diag`, where the entry is not a pinned

@@ -17,7 +17,7 @@
 //! | [`SemiImplicitEuler`] | 1 | 1 force evaluation | `h < 2 / w` | none |
 //! | [`StormerVerlet`] | 2 | 1 force evaluation | `h < 2 / w` | `12 N` |
 //! | [`PositionVerlet`] | 2 | 1 force evaluation | `h < 2 / w` | none |
-//! | [`ImplicitEuler`] | 1 | Newton x CG iterations, fixed | any step (linear springs), numerically damped | `64 N` |
+//! | [`ImplicitEuler`] | 1 | Newton x CG iterations, fixed | any step (linear springs), numerically damped | `68 N` |
 //! | [`Pbd`] | 1 | 1 force evaluation + constraint sweeps | as semi-implicit Euler; constraints bound the strain | `12 N + 4 T` |
 //! | [`Xpbd`] | 1 | constraint sweeps | any step, stiffness independent of step and sweeps | `12 N + 4 S + 4 T` |
 //!
