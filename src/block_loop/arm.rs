@@ -8,6 +8,10 @@
 //! `VLDM` of the block and 2 of the nodes' `p`, then for each node 15 for its 3 rows, an add
 //! for its `q`'s address, a `VLDM`, 3 adds and a `VSTM`, and the loop's 2. A node is 24: 3
 //! `VLDM`, 15 for the rows, 3 adds, a `VSTM` and the loop's 2.
+//!
+//! A tetrahedron's blocks are one call, unrolled over its corners and edges: 237 instructions
+//! where the compiler's took 534. A node block's diagonal gets `w w` where the portable loop
+//! adds `w w + 0`, the same bits: a square is never `-0`.
 
 #![allow(unsafe_code)]
 
@@ -88,7 +92,9 @@ macro_rules! row {
 macro_rules! into_q {
     ($p:literal) => {
         concat!(
-            "add r12, ", $p, ", r3\n",
+            "add r12, ",
+            $p,
+            ", r3\n",
             "vldmia r12, {{s12-s14}}\n",
             "vadd.f32 s12, s12, s16\n",
             "vadd.f32 s13, s13, s17\n",
@@ -180,6 +186,182 @@ unsafe extern "C" fn edge_loop(
         "2:",
         "vpop {{s16-s18}}",
         "pop {{r4-r7}}",
+        "bx lr",
+    )
+}
+
+/// Corner `i` (the next of r1, advanced) with gradient `(x, y, z)`: its node block at
+/// `r3 + 24 i` gets `w w^T`, in s12..s18.
+macro_rules! corner {
+    ($x:literal, $y:literal, $z:literal) => {
+        concat!(
+            "ldrh r5, [r1], #2\n",
+            "add r5, r5, r5, lsl #1\n",
+            "add r5, r3, r5, lsl #3\n",
+            "vldmia r5, {{s12-s17}}\n",
+            "vmul.f32 s18, ",
+            $x,
+            ", ",
+            $x,
+            "\n",
+            "vadd.f32 s12, s12, s18\n",
+            "vmul.f32 s18, ",
+            $y,
+            ", ",
+            $y,
+            "\n",
+            "vadd.f32 s13, s13, s18\n",
+            "vmul.f32 s18, ",
+            $z,
+            ", ",
+            $z,
+            "\n",
+            "vadd.f32 s14, s14, s18\n",
+            "vmul.f32 s18, ",
+            $x,
+            ", ",
+            $y,
+            "\n",
+            "vadd.f32 s15, s15, s18\n",
+            "vmul.f32 s18, ",
+            $x,
+            ", ",
+            $z,
+            "\n",
+            "vadd.f32 s16, s16, s18\n",
+            "vmul.f32 s18, ",
+            $y,
+            ", ",
+            $z,
+            "\n",
+            "vadd.f32 s17, s17, s18\n",
+            "vstmia r5, {{s12-s17}}\n",
+        )
+    };
+}
+
+/// The next map entry of r2 (advanced): its edge block at `r4 + 36 k` gets `u v^T` of the
+/// pair's gradients `u = (ux, uy, uz)`, `v = (vx, vy, vz)` (products in s21..s29, the block in
+/// s12..s20), or its transpose where the entry has [`FLIP`](super::FLIP).
+macro_rules! edge {
+    ($ux:literal, $uy:literal, $uz:literal, $vx:literal, $vy:literal, $vz:literal) => {
+        concat!(
+            "ldrh r5, [r2], #2\n",
+            "tst r5, #0x8000\n",
+            "bic r5, r5, #0x8000\n",
+            "add r5, r5, r5, lsl #3\n",
+            "add r5, r4, r5, lsl #2\n",
+            "vldmia r5, {{s12-s20}}\n",
+            "vmul.f32 s21, ",
+            $ux,
+            ", ",
+            $vx,
+            "\n",
+            "vmul.f32 s22, ",
+            $ux,
+            ", ",
+            $vy,
+            "\n",
+            "vmul.f32 s23, ",
+            $ux,
+            ", ",
+            $vz,
+            "\n",
+            "vmul.f32 s24, ",
+            $uy,
+            ", ",
+            $vx,
+            "\n",
+            "vmul.f32 s25, ",
+            $uy,
+            ", ",
+            $vy,
+            "\n",
+            "vmul.f32 s26, ",
+            $uy,
+            ", ",
+            $vz,
+            "\n",
+            "vmul.f32 s27, ",
+            $uz,
+            ", ",
+            $vx,
+            "\n",
+            "vmul.f32 s28, ",
+            $uz,
+            ", ",
+            $vy,
+            "\n",
+            "vmul.f32 s29, ",
+            $uz,
+            ", ",
+            $vz,
+            "\n",
+            "bne 1f\n",
+            "vadd.f32 s12, s12, s21\n",
+            "vadd.f32 s13, s13, s22\n",
+            "vadd.f32 s14, s14, s23\n",
+            "vadd.f32 s15, s15, s24\n",
+            "vadd.f32 s16, s16, s25\n",
+            "vadd.f32 s17, s17, s26\n",
+            "vadd.f32 s18, s18, s27\n",
+            "vadd.f32 s19, s19, s28\n",
+            "vadd.f32 s20, s20, s29\n",
+            "b 2f\n",
+            "1:\n",
+            "vadd.f32 s12, s12, s21\n",
+            "vadd.f32 s13, s13, s24\n",
+            "vadd.f32 s14, s14, s27\n",
+            "vadd.f32 s15, s15, s22\n",
+            "vadd.f32 s16, s16, s25\n",
+            "vadd.f32 s17, s17, s28\n",
+            "vadd.f32 s18, s18, s23\n",
+            "vadd.f32 s19, s19, s26\n",
+            "vadd.f32 s20, s20, s29\n",
+            "2:\n",
+            "vstmia r5, {{s12-s20}}\n",
+        )
+    };
+}
+
+/// A tetrahedron's blocks: its four corners' scaled gradients `w` (4 x `Vec3`), its corners'
+/// node indices and its six map entries; node blocks of 6 x f32 at `nodes`, edge blocks of
+/// 9 x f32 at `edges`. 237 instructions, 231 with every edge flipped: 7 to load and save,
+/// 17 a corner, 27 an edge (26 flipped).
+///
+/// # Safety
+/// Every corner indexes `nodes`, every map entry without the flip bit indexes `edges`, and
+/// neither is aliased.
+#[unsafe(naked)]
+pub(super) unsafe extern "C" fn tetrahedron(
+    w: *const Vec3,
+    corners: *const u16,
+    map: *const u16,
+    nodes: *mut f32,
+    edges: *mut f32,
+) {
+    // SAFETY: AAPCS: the arguments in r0..r3 and on the stack; r4, r5 and s16-s29 are saved
+    // and restored, everything else written is caller-saved. No memory but the caller's
+    // arrays.
+    core::arch::naked_asm!(
+        ".fpu fpv4-sp-d16",
+        "push {{r4, r5}}",
+        "ldr r4, [sp, #8]",
+        "vpush {{s16-s29}}",
+        // w_0 = s0..s2, w_1 = s3..s5, w_2 = s6..s8, w_3 = s9..s11
+        "vldmia r0, {{s0-s11}}",
+        corner!("s0", "s1", "s2"),
+        corner!("s3", "s4", "s5"),
+        corner!("s6", "s7", "s8"),
+        corner!("s9", "s10", "s11"),
+        edge!("s0", "s1", "s2", "s3", "s4", "s5"),
+        edge!("s0", "s1", "s2", "s6", "s7", "s8"),
+        edge!("s0", "s1", "s2", "s9", "s10", "s11"),
+        edge!("s3", "s4", "s5", "s6", "s7", "s8"),
+        edge!("s3", "s4", "s5", "s9", "s10", "s11"),
+        edge!("s6", "s7", "s8", "s9", "s10", "s11"),
+        "vpop {{s16-s29}}",
+        "pop {{r4, r5}}",
         "bx lr",
     )
 }

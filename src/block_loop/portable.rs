@@ -1,7 +1,32 @@
 //! The block loop in Rust.
 
+use super::{add_symmetric, symmetric, FLIP, PAIRS};
 use crate::math::Vec3;
 use crate::mesh::Mesh;
+
+/// As [`super::add_tetrahedron`]; a corner or an edge past the blocks is skipped.
+pub(super) fn add_tetrahedron(
+    (nodes, edges): (&mut [[f32; 6]], &mut [[f32; 9]]),
+    corners: [u16; 4],
+    map: &[u16; 6],
+    w: &[Vec3; 4],
+) {
+    for (&i, wa) in corners.iter().zip(w) {
+        if let Some(nb) = nodes.get_mut(i as usize) {
+            add_symmetric(nb, symmetric(*wa, *wa, 0.0));
+        }
+    }
+    for ((p, q), entry) in PAIRS.iter().zip(map) {
+        let (first, second) = if entry & FLIP == 0 {
+            (w[*p], w[*q])
+        } else {
+            (w[*q], w[*p])
+        };
+        if let Some(e) = edges.get_mut((entry & !FLIP) as usize) {
+            add_outer(e, first, second);
+        }
+    }
+}
 
 /// As [`super::add_product`]; an edge whose node is past `p` or `q` is skipped.
 pub(super) fn add_product(
@@ -39,4 +64,18 @@ pub(super) fn add_product(
             );
         }
     }
+}
+
+/// `e += u v^T`, row-major.
+#[inline(always)]
+fn add_outer(e: &mut [f32; 9], u: Vec3, v: Vec3) {
+    e[0] += u.x * v.x;
+    e[1] += u.x * v.y;
+    e[2] += u.x * v.z;
+    e[3] += u.y * v.x;
+    e[4] += u.y * v.y;
+    e[5] += u.y * v.z;
+    e[6] += u.z * v.x;
+    e[7] += u.z * v.y;
+    e[8] += u.z * v.z;
 }

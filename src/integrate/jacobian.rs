@@ -12,15 +12,12 @@
 //! is then a 3 x 3 multiply a node and two an edge: loads, multiplies and adds. The caller
 //! owns the storage, sized by the mesh's capacities: `24 N + 36 S + 12 T` bytes.
 
-use crate::block_loop::add_product;
+use crate::block_loop::{add_product, add_symmetric, add_tetrahedron, symmetric, FLIP, PAIRS};
 use crate::error::{Capacity, Error};
 use crate::math::{sqrt, Vec3};
 use crate::mesh::Mesh;
 use crate::spring::MIN_LENGTH;
 use crate::volume::gradients;
-
-/// A tetrahedron's corner pairs, in the order of its edge map.
-const PAIRS: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
 
 /// The assembled matrix of a mesh of up to `N` nodes, `S` springs and `T` tetrahedra, for
 /// [`ImplicitEuler::step_assembled`](super::ImplicitEuler::step_assembled).
@@ -42,9 +39,6 @@ impl<const N: usize, const S: usize, const T: usize> Default for Jacobian<N, S, 
         Self::new()
     }
 }
-
-/// The high bit of an edge map entry: the spring runs the other way.
-const FLIP: u16 = 0x8000;
 
 impl<const N: usize, const S: usize, const T: usize> Jacobian<N, S, T> {
     /// Empty storage. `const`, so that it can be a `static`.
@@ -104,6 +98,7 @@ impl<const N: usize, const S: usize, const T: usize> Jacobian<N, S, T> {
     /// Assembles `h D + h^2 K` of `mesh` at positions `x` (m), `h` in s: the springs' blocks
     /// (a repulsive spring's only while it is compressed) and the volume terms' Gauss-Newton
     /// part, as the matrix-free product has them.
+    #[allow(unsafe_code)]
     pub(crate) fn assemble(&mut self, mesh: &Mesh<'_>, x: &[Vec3], h: f32) {
         for b in self.nodes.iter_mut() {
             *b = [0.0; 6];
@@ -147,21 +142,10 @@ impl<const N: usize, const S: usize, const T: usize> Jacobian<N, S, T> {
             let k = (h * h * term.stiffness + h * term.damping) / (36.0 * t.rest_volume);
             let root = sqrt(if k > 0.0 { k } else { 0.0 });
             let w = g.map(|ga| ga * root);
-            for (&i, wa) in t.nodes.iter().zip(&w) {
-                if let Some(nb) = self.nodes.get_mut(i as usize) {
-                    add_symmetric(nb, symmetric(*wa, *wa, 0.0));
-                }
-            }
-            for ((p, q), entry) in PAIRS.iter().zip(map) {
-                let (first, second) = if entry & FLIP == 0 {
-                    (w[*p], w[*q])
-                } else {
-                    (w[*q], w[*p])
-                };
-                if let Some(e) = self.edges.get_mut((entry & !FLIP) as usize) {
-                    add_outer(e, first, second);
-                }
-            }
+            // SAFETY: `mesh` is the one `set_up` mapped (`is_set_up_for`, checked by every
+            // caller): its node count is at most `N`, each tetrahedron's corners are below
+            // it (a `Mesh`'s invariant), and every map entry set up is a spring below `S`.
+            unsafe { add_tetrahedron((&mut self.nodes, &mut self.edges), t.nodes, map, &w) };
         }
     }
 
@@ -180,44 +164,6 @@ impl<const N: usize, const S: usize, const T: usize> Jacobian<N, S, T> {
             }
         }
     }
-}
-
-/// `b += s`, both `xx yy zz xy xz yz`.
-#[inline(always)]
-fn add_symmetric(b: &mut [f32; 6], s: [f32; 6]) {
-    b[0] += s[0];
-    b[1] += s[1];
-    b[2] += s[2];
-    b[3] += s[3];
-    b[4] += s[4];
-    b[5] += s[5];
-}
-
-/// `e += u v^T`, row-major.
-#[inline(always)]
-fn add_outer(e: &mut [f32; 9], u: Vec3, v: Vec3) {
-    e[0] += u.x * v.x;
-    e[1] += u.x * v.y;
-    e[2] += u.x * v.z;
-    e[3] += u.y * v.x;
-    e[4] += u.y * v.y;
-    e[5] += u.y * v.z;
-    e[6] += u.z * v.x;
-    e[7] += u.z * v.y;
-    e[8] += u.z * v.z;
-}
-
-/// `u v^T + s I`, for `u` parallel to `v`, as `xx yy zz xy xz yz`.
-#[inline(always)]
-fn symmetric(u: Vec3, v: Vec3, s: f32) -> [f32; 6] {
-    [
-        u.x * v.x + s,
-        u.y * v.y + s,
-        u.z * v.z + s,
-        u.x * v.y,
-        u.x * v.z,
-        u.y * v.z,
-    ]
 }
 
 crate::summary::summary!("Jacobian", impl[const N: usize, const S: usize, const T: usize] Jacobian<N, S, T>, |j| {
