@@ -133,6 +133,7 @@ pub struct ReadmeDoctests;
 pub struct ReproductionDoctests;
 
 mod block_loop;
+mod cg_loop;
 pub mod contact;
 pub mod error;
 pub mod fixed;

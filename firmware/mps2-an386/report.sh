@@ -42,7 +42,7 @@ sections() {
   echo "inverse mass a node; 16 bytes a spring). The state is \`36 N\` (\`State::<N>::BYTES\`), the loads \`16 L\` for"
   echo "\`L\` point forces. A baked mesh stays in flash: the lobe with position Verlet takes $lobe_ram bytes of RAM for"
   echo "its 840 nodes and 4674 springs, $(awk "BEGIN{printf \"%.1f\", $lobe_ram / 840}") bytes a node and none a spring (state, 4 point loads and cortex-m-rt's own words)."
-  echo "With every integrator the RAM adds their scratch: Stormer Verlet 12 N, implicit Euler 64 N, PBD 12 N, XPBD 12 N + 4 S,"
+  echo "With every integrator the RAM adds their scratch: Stormer Verlet 12 N, implicit Euler 68 N, PBD 12 N, XPBD 12 N + 4 S,"
   echo "each refined step 4 S (its kept inverse lengths)."
   echo
   echo "Flash of one step with everything it calls, in this profile (opt-level \"s\", fat LTO): the size"

@@ -2,6 +2,7 @@
 
 use super::jacobian::Jacobian;
 use super::{begin, Integrator, StepReport};
+use crate::cg_loop::{direction, dot, update};
 use crate::contact::coupling::{ImplicitCoupling, View};
 use crate::error::{positive, Error, Param};
 use crate::load::Load;
@@ -341,25 +342,16 @@ impl<const N: usize> ImplicitEuler<N> {
             iterations += 1;
             let products = (&self.p[..n], &mut self.q[..n]);
             apply_jacobian(m, (x, v), (coupling, &*op), h, products, &self.diag[..n]);
-            let pq: f32 = self.p[..n]
-                .iter()
-                .zip(&self.q[..n])
-                .map(|(p, q)| p.dot(*q))
-                .sum();
+            let pq = dot(&self.p[..n], &self.q[..n]);
             // Guarded so that a converged system (r = 0) in fixed-work mode stays at rest
             // instead of dividing 0 by 0.
             let alpha = if pq > 0.0 { rz / pq } else { 0.0 };
-            let mut rz_new = 0.0;
-            for (((u, r), (p, q)), i) in self.delta[..n]
-                .iter_mut()
-                .zip(&mut self.r[..n])
-                .zip(self.p[..n].iter().zip(&self.q[..n]))
-                .zip(&self.inverse[..n])
-            {
-                *u = u.mul_add(*p, alpha);
-                *r = r.mul_add(*q, -alpha);
-                rz_new += r.length_squared() * *i;
-            }
+            let rz_new = update(
+                (&mut self.delta[..n], &mut self.r[..n]),
+                (&self.p[..n], &self.q[..n]),
+                &self.inverse[..n],
+                alpha,
+            );
             let beta = if rz > 0.0 { rz_new / rz } else { 0.0 };
             rz = rz_new;
             // Once converged to f32's floor, the search direction is set to zero rather than
@@ -371,13 +363,13 @@ impl<const N: usize> ImplicitEuler<N> {
             } else {
                 0.0
             };
-            for ((p, r), i) in self.p[..n]
-                .iter_mut()
-                .zip(&self.r[..n])
-                .zip(&self.inverse[..n])
-            {
-                *p = (*r * *i).mul_add(*p, beta) * live;
-            }
+            direction(
+                &mut self.p[..n],
+                &self.r[..n],
+                &self.inverse[..n],
+                beta,
+                live,
+            );
             if !fixed && live == 0.0 {
                 // Converged as far as f32 goes: in tolerance mode, stop here.
                 break;
