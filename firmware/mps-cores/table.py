@@ -3,12 +3,65 @@
 every core, the haptic scenario's step and tick, and the stiff scenario's implicit step. Fails
 where a step's count after 13 steps is not its count after 3: fixed work, checked.
 
-    python3 table.py "CORE MACHINE TARGET CPU BOARD" ...   (reads target/counts/CPU.txt)"""
+    python3 table.py "CORE MACHINE TARGET CPU BOARD" ...   (reads target/counts/CPU.txt)
+
+The stiff step's cycles on the M4F, by the model of `../mps2-an386/cycles.py` (its header
+states it): each Thumb-2 loop's instructions at the TRM's timings, times its items a step, the
+rest of the step at 2 cycles an instruction, and its baked tables' flash waits."""
 import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "mps2-an386"))
+import cycles  # noqa: E402
 import fit  # noqa: E402
+
+ELF = "target/cortex-m4/thumbv7em-none-eabihf/release/springmesh-mps-cores"
+# The implicit step's loops: symbol, and what they run over.
+STIFF_LOOPS = {
+    "spring": ("springmesh::spring_loop::arm::spring_loop", "springs"),
+    "volume": ("springmesh::volume_loop::arm::damped_loop", "tetrahedra"),
+    "edge": ("springmesh::block_loop::arm::edge_loop", "springs"),
+    "node": ("springmesh::block_loop::arm::node_loop", "nodes"),
+    "dot": ("springmesh::cg_loop::arm::dot", "nodes"),
+    "update": ("springmesh::cg_loop::arm::update", "nodes"),
+    "direction": ("springmesh::cg_loop::arm::direction", "nodes"),
+}
+NEWTON, CG = 2, 8
+
+
+def straight(code):
+    """Cycles of `code` run once through, by the model (a load right after another takes 1)."""
+    c, after_load = 0, False
+    for _, mn, ops in code:
+        single = mn.startswith(("ldr", "str"))
+        c += 1 if single and after_load else cycles.cycles(mn, ops)
+        after_load = single
+    return c
+
+
+def stiff_cycles(total, n, s, t):
+    """The stiff step's cycles (model) from its instruction count `total` and its mesh."""
+    funcs = cycles.disassemble(ELF)
+    # Residuals (one before the Newton iterations, one after each), and CG products.
+    passes = {"spring": NEWTON + 1, "volume": NEWTON + 1}
+    passes.update({k: NEWTON * CG for k in ("edge", "node", "dot", "update", "direction")})
+    items = {"springs": s, "nodes": n, "tetrahedra": t}
+    insns = cyc = 0
+    for key, (symbol, over) in STIFF_LOOPS.items():
+        body = cycles.loop_body(funcs[symbol])
+        count = passes[key] * items[over]
+        insns += count * len(body)
+        cyc += count * (3 + straight(body[:-1]))
+    # A tetrahedron's blocks, once a step: its unflipped path (a flipped edge skips the 9
+    # adds of the other and the branch over them).
+    tet = funcs["springmesh::block_loop::arm::tetrahedron"]
+    insns += t * (len(tet) - 6 * 9)
+    cyc += t * (straight(tet) - 6 * 9 + 6 * 2)
+    # Flash: the spring table (16 B a spring) read by every spring pass, the tetrahedra and
+    # their terms (12 + 8 B) by every volume pass and the assembly, a 16-byte line 5 cycles.
+    lines_s, lines_t = -(-16 * s // 16), -(-20 * t // 16)
+    flash = cycles.WAIT_STATES * ((NEWTON + 1 + NEWTON * CG + 1) * lines_s + (NEWTON + 2) * lines_t)
+    return cyc + 2 * (total - insns) + flash, insns
 
 
 def main():
@@ -62,6 +115,14 @@ def main():
               f"Cortex-M4F, a mesh rate of {168e6 / m4:.0f} Hz at most (it issues one a cycle at "
               f"best); {m7 / 480e3:.1f} ms on a 480 MHz Cortex-M7, {480e6 / m7:.0f} Hz (it can "
               f"issue two).")
+        n, s, t = (int(x) for x in next(iter(stiff.values()))[:3])
+        if os.path.exists(ELF):
+            c, loops = stiff_cycles(m4, n, s, t)
+            print()
+            print(f"By the cycle model (its Thumb-2 loops, {loops:,} of the M4F's instructions, at "
+                  f"the TRM's timings, the rest at 2 cycles an instruction, the tables' flash "
+                  f"waits): {c:,.0f} cycles, {c / 168e3:.1f} ms at 168 MHz, a mesh rate of "
+                  f"{168e6 / c:.0f} Hz.")
 
 
 if __name__ == "__main__":

@@ -4,7 +4,7 @@
 //! so the results are bit for bit theirs (the stiff scenario's golden hashes, computed on the
 //! host and under QEMU, show it); each `a + b c` a `VMUL.F32` and a `VADD.F32`, as in
 //! [`block_loop`](crate::block_loop). A node: the dot product 10 instructions (2 `VLDM`, 5 for
-//! the product, the add and the loop's 2), the update 30 (4 `VLDM` and 2 `VSTM` of `u`, `p`,
+//! the product, the add and the loop's 2), the update 28 (4 `VLDM` and 2 `VSTM` of `u`, `p`,
 //! `r` and `q`, 12 for the two steps, 5 for `|r|^2`, the inverse's load, its product and the
 //! sum, and the loop's 2), the direction 18.
 

@@ -5,7 +5,7 @@
 //!
 //! Two implementations of the same arithmetic, bit for bit:
 //! - `portable`: Rust, for every target but this one;
-//! - `arm` (hard-float ARM only): Thumb-2 assembly, 10, 30 and 18 instructions a node on a
+//! - `arm` (hard-float ARM only): Thumb-2 assembly, 10, 28 and 18 instructions a node on a
 //!   Cortex-M4F where the compiler's loops took 13, 48 and 30 (`bash
 //!   firmware/mps-cores/count.sh` counts the stiff step under QEMU).
 //!
