@@ -46,22 +46,24 @@ def stiff_cycles(total, n, s, t):
     passes = {"spring": NEWTON + 1, "volume": NEWTON + 1}
     passes.update({k: NEWTON * CG for k in ("edge", "node", "dot", "update", "direction")})
     items = {"springs": s, "nodes": n, "tetrahedra": t}
-    insns = cyc = 0
+    insns, parts = 0, {}
     for key, (symbol, over) in STIFF_LOOPS.items():
         body = cycles.loop_body(funcs[symbol])
         count = passes[key] * items[over]
         insns += count * len(body)
-        cyc += count * (3 + straight(body[:-1]))
+        parts[key] = count * (3 + straight(body[:-1]))
     # A tetrahedron's blocks, once a step: its unflipped path (a flipped edge skips the 9
     # adds of the other and the branch over them).
     tet = funcs["springmesh::block_loop::arm::tetrahedron"]
     insns += t * (len(tet) - 6 * 9)
-    cyc += t * (straight(tet) - 6 * 9 + 6 * 2)
+    parts["tetrahedron"] = t * (straight(tet) - 6 * 9 + 6 * 2)
     # Flash: the spring table (16 B a spring) read by every spring pass, the tetrahedra and
     # their terms (12 + 8 B) by every volume pass and the assembly, a 16-byte line 5 cycles.
     lines_s, lines_t = -(-16 * s // 16), -(-20 * t // 16)
-    flash = cycles.WAIT_STATES * ((NEWTON + 1 + NEWTON * CG + 1) * lines_s + (NEWTON + 2) * lines_t)
-    return cyc + 2 * (total - insns) + flash, insns
+    parts["flash"] = cycles.WAIT_STATES * (
+        (NEWTON + 1 + NEWTON * CG + 1) * lines_s + (NEWTON + 2) * lines_t)
+    parts["rest"] = 2 * (total - insns)
+    return parts, insns
 
 
 def main():
@@ -117,12 +119,24 @@ def main():
               f"issue two).")
         n, s, t = (int(x) for x in next(iter(stiff.values()))[:3])
         if os.path.exists(ELF):
-            c, loops = stiff_cycles(m4, n, s, t)
+            parts, loops = stiff_cycles(m4, n, s, t)
+            c = sum(parts.values())
             print()
             print(f"By the cycle model (its Thumb-2 loops, {loops:,} of the M4F's instructions, at "
                   f"the TRM's timings, the rest at 2 cycles an instruction, the tables' flash "
                   f"waits): {c:,.0f} cycles, {c / 168e3:.1f} ms at 168 MHz, a mesh rate of "
                   f"{168e6 / c:.0f} Hz.")
+            names = {"spring": "springs' forces (3 residuals)",
+                     "volume": "volume terms' forces (3 residuals)",
+                     "edge": "CG products, edges", "node": "CG products, nodes",
+                     "dot": "CG dot products", "update": "CG updates",
+                     "direction": "CG directions", "tetrahedron": "tetrahedra into the matrix",
+                     "flash": "flash waits", "rest": "the rest (Rust, 2 cycles an instruction)"}
+            print()
+            print("| the stiff step's part (M4F, cycle model) | cycles | share |")
+            print("|---|---:|---:|")
+            for key, cyc in sorted(parts.items(), key=lambda kv: -kv[1]):
+                print(f"| {names[key]} | {cyc:,.0f} | {100 * cyc / c:.0f}% |")
 
 
 if __name__ == "__main__":
