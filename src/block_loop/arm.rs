@@ -1,4 +1,4 @@
-//! The block loop in Thumb-2 assembly for hard-float Cortex-M (ARMv7E-M and up).
+//! The block loops in Thumb-2 assembly for hard-float Cortex-M (ARMv7E-M and up).
 //!
 //! The same operations as the portable loop, in the same order and with the same roundings,
 //! so the products are bit for bit its (the stiff scenario's golden hashes, computed on the

@@ -9,7 +9,7 @@
 //! - `portable`: Rust, for every target but this one;
 //! - `arm` (hard-float ARM only): Thumb-2 assembly. On a Cortex-M4F the product is 51
 //!   instructions an edge and 24 a node where the compiler's loops took 83 and 37, and a
-//!   tetrahedron's blocks about 230 where its took 534 (`bash firmware/mps-cores/count.sh`
+//!   tetrahedron's blocks 237 where its code took 534 (`bash firmware/mps-cores/count.sh`
 //!   counts the stiff step under QEMU).
 //!
 //! Each row of the product is the rounded products summed left to right, `(a x + b y) + c z`,
