@@ -57,9 +57,10 @@ def stiff_cycles(total, n, s, t):
     tet = funcs["springmesh::block_loop::arm::tetrahedron"]
     insns += t * (len(tet) - 6 * 9)
     parts["tetrahedron"] = t * (straight(tet) - 6 * 9 + 6 * 2)
-    # Flash: the spring table (16 B a spring) read by every spring pass, the tetrahedra and
-    # their terms (12 + 8 B) by every volume pass and the assembly, a 16-byte line 5 cycles.
-    lines_s, lines_t = -(-16 * s // 16), -(-20 * t // 16)
+    # Flash: the spring table (16 B, one line, a spring) read by every spring pass, the
+    # tetrahedra and their terms (12 + 8 B) by every volume pass and the assembly, a 16-byte
+    # line 5 cycles.
+    lines_s, lines_t = s, -(-20 * t // 16)
     parts["flash"] = cycles.WAIT_STATES * (
         (NEWTON + 1 + NEWTON * CG + 1) * lines_s + (NEWTON + 2) * lines_t)
     parts["rest"] = 2 * (total - insns)
