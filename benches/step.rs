@@ -6,7 +6,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use springmesh::integrate::Refined;
 use springmesh::mesh::{SpringParams, SquareMesh};
 use springmesh::{
-    ExplicitEuler, ImplicitEuler, Integrator, Model, NewtonSettings, Pbd, PbdSettings,
+    ExplicitEuler, ImplicitEuler, Integrator, Model, NewtonSettings, NewtonStart, Pbd, PbdSettings,
     PositionVerlet, SemiImplicitEuler, StormerVerlet, Termination, Vec3, Xpbd,
 };
 use std::hint::black_box;
@@ -59,6 +59,7 @@ fn run<const N: usize, const S: usize>(c: &mut Criterion, columns: u16, rows: u1
         cg_iterations: 20,
         tolerance: 1.0e-6,
         termination: Termination::FixedWork,
+        start: NewtonStart::Prediction,
     };
     let mut ie: Box<ImplicitEuler<N>> = Box::new(ImplicitEuler::with_settings(settings).unwrap());
     bench("implicit_euler_2x20", &mut *ie);

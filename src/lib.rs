@@ -160,8 +160,8 @@ mod volume_loop;
 
 pub use error::{Capacity, Error, Param};
 pub use integrate::{
-    ExplicitEuler, ImplicitEuler, Integrator, Jacobian, NewtonSettings, Pbd, PbdSettings,
-    PositionVerlet, SemiImplicitEuler, StepReport, StormerVerlet, Termination, Xpbd,
+    ExplicitEuler, ImplicitEuler, Integrator, Jacobian, NewtonSettings, NewtonStart, Pbd,
+    PbdSettings, PositionVerlet, SemiImplicitEuler, StepReport, StormerVerlet, Termination, Xpbd,
 };
 pub use load::{Load, Loads, PointForce};
 pub use material::{Damping, Material, PRESET_DAMPING_TIME};

@@ -5,8 +5,8 @@
 use crate::scenario::*;
 use springmesh::mesh::SquareMesh;
 use springmesh::{
-    Error, ExplicitEuler, ImplicitEuler, Integrator, Model, NewtonSettings, Pbd, PbdSettings,
-    PositionVerlet, SemiImplicitEuler, StormerVerlet, Termination, Vec3, Xpbd,
+    Error, ExplicitEuler, ImplicitEuler, Integrator, Model, NewtonSettings, NewtonStart, Pbd,
+    PbdSettings, PositionVerlet, SemiImplicitEuler, StormerVerlet, Termination, Vec3, Xpbd,
 };
 use std::time::Instant;
 
@@ -75,6 +75,7 @@ impl Method {
         cg_iterations: 30,
         tolerance: 1.0e-6,
         termination: Termination::FixedWork,
+        start: NewtonStart::Prediction,
     };
 
     /// A fresh integrator.

@@ -1,7 +1,8 @@
 //! Implicit Euler: Newton-Raphson with matrix-free CG.
 
 use springmesh::{
-    Error, ImplicitEuler, Material, Model, NewtonSettings, Param, PositionVerlet, Termination, Vec3,
+    Error, ImplicitEuler, Material, Model, NewtonSettings, NewtonStart, Param, PositionVerlet,
+    Termination, Vec3,
 };
 use springmesh_host_tests::{pinned_block, settle, snapshot, static_solve, verlet_limit};
 
@@ -11,6 +12,7 @@ fn settings(newton: u16, cg: u16, termination: Termination) -> NewtonSettings {
         cg_iterations: cg,
         tolerance: 1.0e-7,
         termination,
+        start: NewtonStart::Prediction,
     }
 }
 

@@ -3,8 +3,8 @@
 use springmesh::mesh::{Split, SpringParams, SquareMesh, TetBox};
 use springmesh::tetrahedron::signed_volume;
 use springmesh::{
-    Error, ImplicitEuler, Integrator, Material, Model, NewtonSettings, Param, Pbd, PbdSettings,
-    PositionVerlet, Termination, Vec3, Xpbd,
+    Error, ImplicitEuler, Integrator, Material, Model, NewtonSettings, NewtonStart, Param, Pbd,
+    PbdSettings, PositionVerlet, Termination, Vec3, Xpbd,
 };
 use springmesh_host_tests::snapshot;
 
@@ -94,6 +94,7 @@ fn xpbd_sag_does_not_depend_on_iterations_or_step_and_pbd_does() {
         cg_iterations: 400,
         tolerance: 1.0e-9,
         termination: Termination::Tolerance,
+        start: NewtonStart::Prediction,
     };
     let reference = sag(
         &mut *Box::new(ImplicitEuler::with_settings(settings).unwrap()),

@@ -2,7 +2,7 @@
 //! its solve (`contact::coupling`), on the coarse lobe with the volume terms, against the
 //! nonlinear f64 equilibrium of the same mesh under the same contact.
 
-use springmesh::{NewtonSettings, Tool, Vec3};
+use springmesh::{NewtonSettings, NewtonStart, Tool, Vec3};
 use springmesh_host_tests::equilibrium::Problem;
 use springmesh_host_tests::surface::{Lobe, RADIUS};
 use springmesh_host_tests::tissue::{
@@ -309,4 +309,37 @@ fn stiff_tissue_force_limit_inside_the_solve() {
         f.length()
     );
     assert!(largest <= 3.0 && f.length() > 2.99, "{largest} {f:?}");
+}
+
+/// One Newton iteration a step against the 2 kN/m coupling, held 4 mm in at the top of the
+/// 3.5 kPa lobe: from the present state (Baraff and Witkin's step) it holds the force of
+/// [`SETTINGS`]' two; from the prediction it lets go wherever the prediction lifts off and
+/// comes back deep the step after, ringing from step to step.
+#[test]
+fn stiff_tissue_one_newton_iteration_from_the_present_state() {
+    let lobe = settled(3.5e3, GAIN, 0.01);
+    let (top, _) = lobe.height(lobe.settled.positions(), (0.0, 0.0)).unwrap();
+    let hold = |settings: NewtonSettings| -> (f32, f32) {
+        let mut press: Press = Press::new(&lobe, settings);
+        let mut d = 0.0f32;
+        let (mut low, mut high) = (f32::MAX, 0.0f32);
+        for k in 0..400 {
+            d = (d + 0.002 * lobe.dt).min(0.004);
+            let tool = Tool::new(Vec3::new(0.0, 0.0, top as f32 + RADIUS - d), RADIUS);
+            let f = press.step(tool).unwrap().length();
+            if k >= 300 {
+                (low, high) = (low.min(f), high.max(f));
+            }
+        }
+        (low, high)
+    };
+    let (two, _) = hold(SETTINGS);
+    let one = NewtonSettings::new(1, 8);
+    let (low, high) = hold(one.starting_at(NewtonStart::Current));
+    let (p_low, p_high) = hold(one);
+    println!(
+        "held 4 mm in, the last second: 2 Newton x 8 CG {two:.4} N; 1 x 8 from the present state {low:.4} to {high:.4} N; from the prediction {p_low:.4} to {p_high:.4} N"
+    );
+    assert!((low / two - 1.0).abs() < 0.01 && (high / two - 1.0).abs() < 0.01);
+    assert!(p_high > 2.0 * p_low, "{p_low} {p_high}");
 }

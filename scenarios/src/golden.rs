@@ -12,7 +12,7 @@ use springmesh::integrate::Refined;
 use springmesh::material::{Damping, Material};
 use springmesh::mesh::{Mesh, MeshBuffer, Split, SpringParams, SquareMesh, TetBox};
 use springmesh::{
-    Error, ExplicitEuler, ImplicitEuler, Integrator, Load, Loads, NewtonSettings, Pbd,
+    Error, ExplicitEuler, ImplicitEuler, Integrator, Load, Loads, NewtonSettings, NewtonStart, Pbd,
     PositionVerlet, SemiImplicitEuler, State, StormerVerlet, Termination, Vec3, Xpbd,
 };
 
@@ -56,6 +56,7 @@ pub const NEWTON: NewtonSettings = NewtonSettings {
     cg_iterations: 20,
     tolerance: 1.0e-6,
     termination: Termination::FixedWork,
+    start: NewtonStart::Prediction,
 };
 
 /// Every integrator for a state of `N` nodes and meshes of up to `S` springs, each with its

@@ -17,6 +17,7 @@ const UNSET: NewtonSettings = NewtonSettings {
     cg_iterations: 0,
     tolerance: 0.0,
     termination: Termination::FixedWork,
+    start: NewtonStart::Prediction,
 };
 
 /// Most Newton iterations a step may be set to run.
@@ -45,11 +46,28 @@ pub enum Termination {
     Tolerance,
 }
 
+/// Where a step's Newton iterations start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum NewtonStart {
+    /// The explicit prediction `x_n + h v_n`: exact in free flight, the better start for
+    /// several iterations. The default.
+    Prediction,
+    /// The present positions `x_n`, at rest relative to them: the matrix and a pushing-only
+    /// coupling are linearised where the mesh is, and one iteration is Baraff and Witkin's
+    /// step. From the prediction, one iteration against a stiff pushing-only coupling lets
+    /// go wherever the prediction lifts off and comes back deep the step after: held under
+    /// 2 kN/m, the coarse lobe rings from step to step, where this start holds the force of
+    /// two iterations (the host test `stiff_tissue_one_newton_iteration_from_the_present_state`).
+    Current,
+}
+
 /// Settings of [`ImplicitEuler`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct NewtonSettings {
-    /// Newton iterations, 1 to [`MAX_NEWTON_ITERATIONS`]. One is the Baraff-Witkin step.
+    /// Newton iterations, 1 to [`MAX_NEWTON_ITERATIONS`]. One from [`NewtonStart::Current`]
+    /// is the Baraff-Witkin step.
     pub newton_iterations: u16,
     /// Conjugate-gradient iterations per Newton iteration, 1 to [`MAX_CG_ITERATIONS`].
     pub cg_iterations: u16,
@@ -57,6 +75,8 @@ pub struct NewtonSettings {
     pub tolerance: f32,
     /// When to stop.
     pub termination: Termination,
+    /// Where the iterations start.
+    pub start: NewtonStart,
 }
 
 impl Default for NewtonSettings {
@@ -76,12 +96,18 @@ impl NewtonSettings {
         }
     }
 
-    /// Four Newton iterations of 32 CG iterations each, fixed work.
+    /// These settings with the iterations starting at `start`.
+    pub const fn starting_at(self, start: NewtonStart) -> Self {
+        NewtonSettings { start, ..self }
+    }
+
+    /// Four Newton iterations of 32 CG iterations each from the prediction, fixed work.
     pub const DEFAULT: NewtonSettings = NewtonSettings {
         newton_iterations: 4,
         cg_iterations: 32,
         tolerance: 1.0e-6,
         termination: Termination::FixedWork,
+        start: NewtonStart::Prediction,
     };
 
     /// Checks the caps and the tolerance.
@@ -537,7 +563,7 @@ impl<const N: usize> ImplicitEuler<N> {
     }
 
     /// [`step_coupled`](Self::step_coupled) with the mesh's matrix assembled into `jacobian`
-    /// once a step, at the prediction `x_n + h v_n` ([`jacobian`](super::jacobian)): each
+    /// once a step, where the iterations start ([`NewtonStart`], [`jacobian`](super::jacobian)): each
     /// Newton iteration solves with it (a chord), against the residual and with the
     /// coupling's stiffness at the iterate, by the same CG (preconditioned by the assembled
     /// blocks' diagonal), for a fraction of the work: a product is a 3 x 3 multiply a node
@@ -575,13 +601,23 @@ impl<const N: usize> ImplicitEuler<N> {
         let fixed = settings.termination == Termination::FixedWork;
         let tol = settings.tolerance;
         self.v0[..n].copy_from_slice(&m.vel[..n]);
-        // Start from the explicit prediction x_n + h v_n, velocity unchanged.
-        for (x, v) in m.pos[..n].iter_mut().zip(&m.vel[..n]) {
-            *x = x.mul_add(*v, h);
+        match settings.start {
+            // The explicit prediction x_n + h v_n, velocity unchanged.
+            NewtonStart::Prediction => {
+                for (x, v) in m.pos[..n].iter_mut().zip(&m.vel[..n]) {
+                    *x = x.mul_add(*v, h);
+                }
+            }
+            // x_n, and the iterate's velocity (x - x_n) / h is 0.
+            NewtonStart::Current => {
+                for v in &mut m.vel[..n] {
+                    *v = Vec3::ZERO;
+                }
+            }
         }
         let inv_h = 1.0 / h;
         let mut report = StepReport::default();
-        // The assembled matrix once a step, at the prediction: its Newton iterations are then
+        // The assembled matrix once a step, at the start: its Newton iterations are then
         // chords, each with the residual (and the coupling's stiffness) where the iterate is.
         op.prepare(mesh, &m.pos[..n], h);
         let mut residual = self.residual(mesh, loads, coupling, m, h);

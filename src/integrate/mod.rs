@@ -37,7 +37,7 @@ mod stormer_verlet;
 mod xpbd;
 
 pub use explicit_euler::ExplicitEuler;
-pub use implicit_euler::{ImplicitEuler, NewtonSettings, Termination};
+pub use implicit_euler::{ImplicitEuler, NewtonSettings, NewtonStart, Termination};
 pub use jacobian::Jacobian;
 pub use pbd::{Pbd, PbdSettings};
 pub use position_verlet::PositionVerlet;

@@ -5,7 +5,7 @@
 //! (default `out/reproduce` under the folder it runs in).
 
 use indicatif::{ProgressBar, ProgressStyle};
-use springmesh::{ImplicitEuler, NewtonSettings, Termination, Vec3};
+use springmesh::{ImplicitEuler, NewtonSettings, NewtonStart, Termination, Vec3};
 use springmesh_host_tests::experiments::{self, Method};
 use springmesh_host_tests::scenario::{self, *};
 use springmesh_host_tests::table::Table;
@@ -63,6 +63,7 @@ fn settled(node: u16, force: f32) -> Box<experiments::Sheet> {
         cg_iterations: 400,
         tolerance: 1.0e-8,
         termination: Termination::Tolerance,
+        start: NewtonStart::Prediction,
     };
     let mut ie: Box<ImplicitEuler<{ experiments::NODES }>> =
         Box::new(ImplicitEuler::with_settings(settings).unwrap());
