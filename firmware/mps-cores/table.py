@@ -52,11 +52,19 @@ def stiff_cycles(total, n, s, t):
         count = passes[key] * items[over]
         insns += count * len(body)
         parts[key] = count * (3 + straight(body[:-1]))
-    # A tetrahedron's blocks, once a step: its unflipped path (a flipped edge skips the 9
+    # A tetrahedron's gradients and blocks, once a step: its unflipped path (a flipped edge skips the 9
     # adds of the other and the branch over them).
     tet = funcs["springmesh::block_loop::arm::tetrahedron"]
     insns += t * (len(tet) - 6 * 9)
     parts["tetrahedron"] = t * (straight(tet) - 6 * 9 + 6 * 2)
+    # A spring's blocks, once a step: the ordinary springs' path, which takes the branch
+    # (3 cycles, not 1) over the repulsive springs' gate.
+    body = cycles.loop_body(funcs["springmesh::block_loop::arm::spring_blocks"])
+    (gate,) = [(a, o) for a, mn, o in body if mn.split(".")[0] == "beq"]
+    over = int(gate[1].split()[0], 16)
+    path = [c for c in body if not gate[0] < c[0] < over]
+    insns += s * len(path)
+    parts["springs"] = s * (3 + straight(path[:-1]) + 2)
     # Flash: the spring table (16 B, one line, a spring) read by every spring pass, the
     # tetrahedra and their terms (12 + 8 B) by every volume pass and the assembly, a 16-byte
     # line 5 cycles.
@@ -132,6 +140,7 @@ def main():
                      "edge": "CG products, edges", "node": "CG products, nodes",
                      "dot": "CG dot products", "update": "CG updates",
                      "direction": "CG directions", "tetrahedron": "tetrahedra into the matrix",
+                     "springs": "springs into the matrix",
                      "flash": "flash waits", "rest": "the rest (Rust, 2 cycles an instruction)"}
             print()
             print("| the stiff step's part (M4F, cycle model) | cycles | share |")

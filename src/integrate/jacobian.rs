@@ -12,12 +12,10 @@
 //! is then a 3 x 3 multiply a node and two an edge: loads, multiplies and adds. The caller
 //! owns the storage, sized by the mesh's capacities: `24 N + 36 S + 12 T` bytes.
 
-use crate::block_loop::{add_product, add_symmetric, add_tetrahedron, symmetric, FLIP, PAIRS};
+use crate::block_loop::{add_product, add_springs, add_tetrahedron, FLIP, PAIRS};
 use crate::error::{Capacity, Error};
 use crate::math::{sqrt, Vec3};
 use crate::mesh::Mesh;
-use crate::spring::MIN_LENGTH;
-use crate::volume::gradients;
 
 /// The assembled matrix of a mesh of up to `N` nodes, `S` springs and `T` tetrahedra, for
 /// [`ImplicitEuler::step_assembled`](super::ImplicitEuler::step_assembled).
@@ -103,49 +101,22 @@ impl<const N: usize, const S: usize, const T: usize> Jacobian<N, S, T> {
         for b in self.nodes.iter_mut() {
             *b = [0.0; 6];
         }
-        let (ordinary, _) = mesh.spring_runs();
-        let repulsive_from = ordinary.len();
-        for (k, (s, e)) in mesh.springs().iter().zip(&mut self.edges).enumerate() {
-            let xi = x.get(s.i as usize).copied().unwrap_or(Vec3::ZERO);
-            let xj = x.get(s.j as usize).copied().unwrap_or(Vec3::ZERO);
-            let d = xj - xi;
-            let l2 = d.length_squared();
-            let l = sqrt(l2);
-            let inv_l = if l > MIN_LENGTH { 1.0 / l } else { 0.0 };
-            let ratio = s.rest * inv_l;
-            let lateral = if ratio < 1.0 { 1.0 - ratio } else { 0.0 };
-            let on = if k < repulsive_from || l2 < s.rest * s.rest {
-                1.0
-            } else {
-                0.0
-            };
-            let a = h * h * s.k * lateral * on;
-            let b = (h * h * s.k * ratio + h * s.c) * on;
-            let n = d * inv_l;
-            let block = symmetric(n * b, n, a);
-            for i in [s.i, s.j] {
-                if let Some(nb) = self.nodes.get_mut(i as usize) {
-                    add_symmetric(nb, block);
-                }
-            }
-            let [xx, yy, zz, xy, xz, yz] = block;
-            *e = [-xx, -xy, -xz, -xy, -yy, -yz, -xz, -yz, -zz];
+        add_springs(mesh, x, (h * h, h), (&mut self.nodes, &mut self.edges));
+        if x.len() < mesh.node_count() {
+            // Positions shorter than the mesh, which every step refuses before it gets here:
+            // NaN blocks make the step report divergence.
+            self.nodes.fill([f32::NAN; 6]);
+            return;
         }
         let terms = mesh.volume_terms();
         for ((t, term), map) in mesh.tetrahedra().iter().zip(terms).zip(&self.map) {
-            let [a, b, c, d] = t.nodes.map(usize::from);
-            let (Some(xa), Some(xb), Some(xc), Some(xd)) = (x.get(a), x.get(b), x.get(c), x.get(d))
-            else {
-                continue;
-            };
-            let (_, g) = gradients([*xa, *xb, *xc, *xd]);
             let k = (h * h * term.stiffness + h * term.damping) / (36.0 * t.rest_volume);
             let root = sqrt(if k > 0.0 { k } else { 0.0 });
-            let w = g.map(|ga| ga * root);
             // SAFETY: `mesh` is the one `set_up` mapped (`is_set_up_for`, checked by every
-            // caller): its node count is at most `N`, each tetrahedron's corners are below
-            // it (a `Mesh`'s invariant), and every map entry set up is a spring below `S`.
-            unsafe { add_tetrahedron((&mut self.nodes, &mut self.edges), t.nodes, map, &w) };
+            // caller): its node count is at most `N` and at most `x`'s length (checked
+            // above), each tetrahedron's corners are below it (a `Mesh`'s invariant), and
+            // every map entry set up is a spring below `S`.
+            unsafe { add_tetrahedron(x, (&mut self.nodes, &mut self.edges), t, map, root) };
         }
     }
 
