@@ -19,7 +19,7 @@ use crate::error::Error;
 use crate::force_limit::{check_limit, clamp, limit};
 use crate::math::Vec3;
 use crate::port::{Port, PortSettings};
-use crate::probe::Tool;
+use crate::tool::Tool;
 
 /// The device's side of the loop: its tick and its limits.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -65,8 +65,10 @@
 //!   coupling.
 //! - [`force_limit`]: the range of a force limit and the clamps that keep a force within it,
 //!   below the probe and the port, which both apply them.
-//! - [`probe`]: the haptic tool: tool position in, a bounded force out, every tick; it
-//!   touches the nodes or, through [`contact`], the surface between them.
+//! - [`tool`]: the [`Tool`], the sphere at the device's tip.
+//! - [`probe`]: the haptic tool: tool position in, a bounded force out, every tick, as a fixed
+//!   list of stages (the contact, the coupling, the limits, the port); it touches the nodes
+//!   or, through [`contact`], the surface between them.
 //! - [`port`]: the probe's device port: a passivity observer and controller that keep the
 //!   sampled, delayed loop through the device from giving out energy, and Colgate's condition.
 //! - [`haptic_loop`]: the device's loop at its own rate between mesh steps, on the
@@ -155,6 +157,7 @@ pub mod stability;
 pub mod state;
 mod summary;
 pub mod tetrahedron;
+pub mod tool;
 pub mod volume;
 mod volume_loop;
 
@@ -168,7 +171,8 @@ pub use material::{Damping, Material, PRESET_DAMPING_TIME};
 pub use math::Vec3;
 pub use mesh::Mesh;
 pub use model::Model;
-pub use probe::{Mode, Probe, ProbeSettings, Tool};
+pub use probe::{Mode, Probe, ProbeSettings};
 pub use spring::Spring;
 pub use state::State;
 pub use tetrahedron::Tetrahedron;
+pub use tool::Tool;

@@ -57,22 +57,30 @@
 //! inside the sphere: the contact of a haptic loop on a coarse mesh, whose nodes a tool falls
 //! between.
 //!
+//! A tick is a fixed list of stages, the pipeline this file holds: the contact (the nodes
+//! inside the sphere, `contact/node.rs`; the grasped ones, `contact/grasp.rs`; or the surface
+//! point, [`contact::proxy`](crate::contact::proxy)), then the coupling's force on each
+//! coupled node, then the limits ([`force_limit`](crate::force_limit)), whatever they take
+//! off taken off the mesh too, and last the device [`port`](crate::port).
+//!
 //! Work per tick: contact scans every node once (a fixed loop over the model's nodes); grasp
 //! visits only its `G` slots; surface contact the bounds of [`contact::proxy`](crate::contact::proxy).
 //! No loop depends on the state beyond these caps.
 
 use crate::contact::boundary::Boundary;
 use crate::contact::coupling::{CouplingContact, ImplicitCoupling};
+use crate::contact::grasp;
+use crate::contact::node::{self, inside};
 use crate::contact::proxy::{self, Anchor, Contact, ProxySettings};
-use crate::error::{finite_vec, non_negative, positive, Error, Param};
+use crate::error::{non_negative, positive, Error, Param};
 use crate::force_limit::{check_limit, clamp, l1, limit};
 use crate::load::Load;
 use crate::math::Vec3;
 use crate::mesh::Mesh;
 use crate::port::{Colgate, Law, Port, PortSettings};
-use crate::spring::MIN_LENGTH;
 use crate::stability::{max_coupling_step, max_coupling_stiffness};
 use crate::state::State;
+use crate::tool::Tool;
 use heapless::Vec;
 
 /// How the tool holds the mesh.
@@ -136,42 +144,6 @@ impl ProbeSettings {
             max_slew,
             dt,
             device_dt: dt,
-        }
-    }
-}
-
-/// The tool each tick.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct Tool {
-    /// Tip centre (m).
-    pub position: Vec3,
-    /// Tip radius (m), > 0.
-    pub radius: f32,
-}
-
-impl Tool {
-    /// A tool tip at `position` (m) of `radius` (m).
-    pub const fn new(position: Vec3, radius: f32) -> Self {
-        Tool { position, radius }
-    }
-
-    /// Refused for a position not finite or a radius not above 0.
-    #[inline(always)]
-    pub(crate) fn check(self) -> Result<(), Error> {
-        finite_vec(self.position, Param::Position)?;
-        positive(self.radius, Param::Radius)
-    }
-
-    /// The tool's velocity (m/s) from `last`, where it was `dt` (s) before; zero with no
-    /// `last` or where the difference is not finite.
-    #[inline(always)]
-    pub(crate) fn velocity_from(self, last: Option<Vec3>, dt: f32) -> Vec3 {
-        let v = last.map_or(Vec3::ZERO, |q| (self.position - q) * (1.0 / dt));
-        if v.is_finite() {
-            v
-        } else {
-            Vec3::ZERO
         }
     }
 }
@@ -726,6 +698,7 @@ impl<const G: usize> Probe<G> {
     /// Coupling forces on the coupled nodes, the limits, and the device force.
     fn couple<const N: usize>(&mut self, state: &State<N>, tool: Tool, v_tool: Vec3) -> Vec3 {
         let s = self.settings;
+        let gain = (s.stiffness, s.damping);
         let surface = self.surface_force(state, tool, v_tool);
         let mut total = Vec3::ZERO;
         for c in self.coupled.iter_mut() {
@@ -737,14 +710,8 @@ impl<const G: usize> Probe<G> {
             let f = match self.mode {
                 Mode::Contact if self.carrying => Vec3::ZERO,
                 Mode::Contact if surface.is_some() => surface.map_or(Vec3::ZERO, |f| f * c.1.x),
-                Mode::Contact => {
-                    let d = *x - tool.position;
-                    let l = d.length();
-                    let n = d * if l > MIN_LENGTH { 1.0 / l } else { 0.0 };
-                    let depth = (tool.radius - l).max(0.0);
-                    n * (s.stiffness * depth + s.damping * (v_tool - *v).dot(n))
-                }
-                Mode::Grasp => (tool.position + c.1 - *x) * s.stiffness + (v_tool - *v) * s.damping,
+                Mode::Contact => node::force(*x, *v, (tool, v_tool), gain),
+                Mode::Grasp => grasp::force(*x, *v, c.1, (tool, v_tool), gain),
             };
             c.2 = f;
             total += f;
@@ -871,25 +838,6 @@ impl<const G: usize> Load for Probe<G> {
             visit(c.0, c.2);
         }
     }
-}
-
-/// The free nodes inside the tool's sphere, with their offsets (m) from its centre: one pass
-/// over every node.
-fn inside<'a, const N: usize>(
-    mesh: &Mesh<'a>,
-    state: &'a State<N>,
-    tool: Tool,
-) -> impl Iterator<Item = (u16, Vec3)> + 'a {
-    let r2 = tool.radius * tool.radius;
-    state
-        .positions()
-        .iter()
-        .zip(mesh.inverse_masses())
-        .enumerate()
-        .filter_map(move |(i, (x, w))| {
-            let d = *x - tool.position;
-            (d.length_squared() < r2 && *w != 0.0).then_some((i as u16, d))
-        })
 }
 
 crate::summary::summary!("Probe", impl[const G: usize] Probe<G>, |p| {

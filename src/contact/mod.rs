@@ -1,7 +1,11 @@
 //! Contact against the organ's surface, not its nodes: the [`Boundary`] triangles a mesh
 //! is wrapped in, and the [`proxy`] (god-object) that stays on them while the tool is inside.
 //!
-//! The layers, in the order a tick runs them:
+//! Beside the surface, the two contacts of a tool with the nodes themselves, which the probe
+//! runs instead of the proxy: `node.rs`, every free node inside the tool's sphere pushed out
+//! along the radius, and `grasp.rs`, the seized nodes held at their grasp points.
+//!
+//! The layers of surface contact, in the order a tick runs them:
 //! - [`boundary`]: the surface as triangles of the mesh's nodes, oriented outward, each with
 //!   its three neighbours across its edges, checked once when lent (closed for a solid, and
 //!   consistently oriented); read-only, from flash for a baked mesh, or built into a
@@ -22,7 +26,9 @@
 
 pub mod boundary;
 pub mod coupling;
+pub(crate) mod grasp;
 pub mod local;
+pub(crate) mod node;
 pub mod proxy;
 
 pub use boundary::{Boundary, BoundaryBuffer, NO_NEIGHBOUR};
