@@ -52,8 +52,8 @@ def stiff_cycles(total, n, s, t):
         count = passes[key] * items[over]
         insns += count * len(body)
         parts[key] = count * (3 + straight(body[:-1]))
-    # A tetrahedron's gradients and blocks, once a step: its unflipped path (a flipped edge skips the 9
-    # adds of the other and the branch over them).
+    # A tetrahedron's gradients and blocks, once a step: its unflipped path (a flipped edge
+    # skips the 9 adds of the other and the branch over them).
     tet = funcs["springmesh::block_loop::arm::tetrahedron"]
     insns += t * (len(tet) - 6 * 9)
     parts["tetrahedron"] = t * (straight(tet) - 6 * 9 + 6 * 2)

@@ -37,8 +37,8 @@ pub(crate) const FLIP: u16 = 0x8000;
 /// corners (`w_a w_a^T`) and into the edge blocks its `map` names (in [`PAIRS`]' order, an
 /// entry a spring index with [`FLIP`] where the spring runs the other way: then `w_b w_a^T`).
 /// `w_a` is corner `a`'s volume gradient at the positions `x` (m), by
-/// [`gradients`](crate::volume::gradients), times `root`, the root of the term's
-/// `h^2 k + h c` over `36 V0`.
+/// [`gradients`](crate::volume::gradients), times `root` (kg^(1/2)/m^2), the root of the
+/// term's `h^2 k + h c` over `36 V0`, so that `w_a w_b^T` is in kg.
 ///
 /// # Safety
 /// Every corner of `t` is below `x.len()` and `nodes.len()`, and every map entry without [`FLIP`]

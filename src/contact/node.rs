@@ -27,8 +27,9 @@ pub(crate) fn inside<'a, const N: usize>(
 }
 
 /// The coupling's force (N) on a node at `x` (m) moving at `v` (m/s), from the tool moving at
-/// `v_tool` (m/s), with the coupling's `(stiffness, damping)` (N/m, N s/m): zero outside the
-/// sphere, and with no direction at its centre.
+/// `v_tool` (m/s), with the coupling's `(stiffness, damping)` (N/m, N s/m): no direction at
+/// the sphere's centre, and outside it the damper's part alone (which nodes are coupled,
+/// [`inside`] decides).
 #[inline(always)]
 pub(crate) fn force(x: Vec3, v: Vec3, (tool, v_tool): (Tool, Vec3), (k, c): (f32, f32)) -> Vec3 {
     let d = x - tool.position;
