@@ -42,8 +42,9 @@ def straight(code):
 def stiff_cycles(total, n, s, t):
     """The stiff step's cycles (model) from its instruction count `total` and its mesh."""
     funcs = cycles.disassemble(ELF)
-    # Residuals (one before the Newton iterations, one after each), and CG products.
-    passes = {"spring": NEWTON + 1, "volume": NEWTON + 1}
+    # Residuals (one before each Newton iteration: fixed work evaluates none after the
+    # last), and CG products.
+    passes = {"spring": NEWTON, "volume": NEWTON}
     passes.update({k: NEWTON * CG for k in ("edge", "node", "dot", "update", "direction")})
     items = {"springs": s, "nodes": n, "tetrahedra": t}
     insns, parts = 0, {}
@@ -70,7 +71,7 @@ def stiff_cycles(total, n, s, t):
     # line 5 cycles.
     lines_s, lines_t = s, -(-20 * t // 16)
     parts["flash"] = cycles.WAIT_STATES * (
-        (NEWTON + 1 + NEWTON * CG + 1) * lines_s + (NEWTON + 2) * lines_t)
+        (NEWTON + NEWTON * CG + 1) * lines_s + (NEWTON + 1) * lines_t)
     parts["rest"] = 2 * (total - insns)
     return parts, insns
 
@@ -135,8 +136,8 @@ def main():
                   f"the TRM's timings, the rest at 2 cycles an instruction, the tables' flash "
                   f"waits): {c:,.0f} cycles, {c / 168e3:.1f} ms at 168 MHz, a mesh rate of "
                   f"{168e6 / c:.0f} Hz.")
-            names = {"spring": "springs' forces (3 residuals)",
-                     "volume": "volume terms' forces (3 residuals)",
+            names = {"spring": f"springs' forces ({NEWTON} residuals)",
+                     "volume": f"volume terms' forces ({NEWTON} residuals)",
                      "edge": "CG products, edges", "node": "CG products, nodes",
                      "dot": "CG dot products", "update": "CG updates",
                      "direction": "CG directions", "tetrahedron": "tetrahedra into the matrix",

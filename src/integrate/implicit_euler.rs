@@ -39,7 +39,9 @@ const CG_RELATIVE_FLOOR: f32 = 1.0e-10;
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Termination {
     /// Run exactly the caps, every step: the same work whatever the state, for loops that
-    /// need constant time. The default.
+    /// need constant time. The default. Nothing reads a residual after the last iteration,
+    /// so none is evaluated: the report's residual, and the state's forces, are those that
+    /// iteration started from.
     FixedWork,
     /// Stop Newton when the residual norm is below the tolerance and CG when its residual is
     /// below a tenth of it: less work on easy steps, never more than the caps.
@@ -621,7 +623,7 @@ impl<const N: usize> ImplicitEuler<N> {
         // chords, each with the residual (and the coupling's stiffness) where the iterate is.
         op.prepare(mesh, &m.pos[..n], h);
         let mut residual = self.residual(mesh, loads, coupling, m, h);
-        for _ in 0..settings.newton_iterations {
+        for k in 0..settings.newton_iterations {
             if !fixed && residual <= tol {
                 break;
             }
@@ -640,7 +642,11 @@ impl<const N: usize> ImplicitEuler<N> {
                     *v = v.mul_add(*u, inv_h);
                 }
             }
-            residual = self.residual(mesh, loads, coupling, m, h);
+            // After the last iteration of fixed work, nothing reads a new residual: its force
+            // pass (a fifth of the coarse lobe's step) is left out.
+            if !fixed || k + 1 < settings.newton_iterations {
+                residual = self.residual(mesh, loads, coupling, m, h);
+            }
         }
         report.residual = residual;
         m.finish_step()?;

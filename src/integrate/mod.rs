@@ -64,7 +64,10 @@ pub struct StepReport {
     /// Conjugate-gradient iterations taken, summed over the Newton iterations (at most
     /// `MAX_NEWTON_ITERATIONS x MAX_CG_ITERATIONS` = 262,144: no saturation).
     pub cg_iterations: u32,
-    /// Norm of the final residual (N), where the method has one.
+    /// Norm of the residual (N), where the method has one. Implicit Euler's: after its last
+    /// Newton iteration under [`Termination::Tolerance`]; under [`Termination::FixedWork`],
+    /// which does not evaluate the forces again only to report them, the one its last
+    /// iteration solved.
     pub residual: f32,
 }
 
