@@ -118,7 +118,8 @@ impl<const N: usize> State<N> {
         &self.vel[..self.node_count()]
     }
 
-    /// Net forces (N) of the last step's force evaluation. At a pinned node this is the
+    /// Net forces (N) of the last step's force evaluation (a fixed-work implicit step's is
+    /// where its last Newton iteration started, not its end). At a pinned node this is the
     /// force the pin must hold against, negated: the reaction. The stability bounds use this
     /// buffer as scratch: after them it holds nothing meaningful until the next step.
     pub fn forces(&self) -> &[Vec3] {

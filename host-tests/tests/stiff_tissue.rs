@@ -185,6 +185,70 @@ fn stiff_tissue_lowest_mode_against_the_explicit_step() {
     }
 }
 
+/// The implicit step's settings against one another (issue 34's table of work, accuracy and
+/// added damping): CG products a step (each a 3 x 3 multiply a node and two an edge; the
+/// force passes are one a Newton iteration besides), the 3.5 kPa lobe's lowest mode at 10 ms
+/// against position Verlet at 50 us and the amplitude it leaves after a period, and the static
+/// force 4 mm in through 2 kN/m against the f64 equilibrium at 3.5 and 30 kPa. Every setting
+/// of fewer CG products than [`SETTINGS`] misses 10% in frequency. One iteration of 16 from the
+/// present state matches it here with a force pass less, but its contact is linearised where
+/// the mesh is: with it as `scenarios::stiff::SETTINGS`, `--test multirate` fails its taps,
+/// its let-go's port energy and its overrun's.
+#[test]
+fn stiff_tissue_settings_compared() {
+    let soft = settled(3.5e3, GAIN, 0.01);
+    let stiff = settled(30e3, GAIN, 0.01);
+    let (f0, shape) = lowest_mode(&soft);
+    let small = 5e-5f32;
+    let (fe, _) = frequency_and_decay(&ring(&soft, &shape, small, None), small, f0);
+    let one = NewtonSettings::new(1, 8);
+    let rows = [
+        ("1 x 8, from the prediction", one),
+        (
+            "1 x 8, from the present state",
+            one.starting_at(NewtonStart::Current),
+        ),
+        (
+            "1 x 16, from the present state",
+            NewtonSettings::new(1, 16).starting_at(NewtonStart::Current),
+        ),
+        ("2 x 4", NewtonSettings::new(2, 4)),
+        ("2 x 8 (the stiff scenario's)", SETTINGS),
+        ("4 x 32", NewtonSettings::new(4, 32)),
+    ];
+    println!("| Newton x CG | CG products a step | force passes | lowest mode at 10 ms | left after a period | static force, 3.5 / 30 kPa |");
+    println!("|---|---:|---:|---:|---:|---:|");
+    let mut met = Vec::new();
+    for (name, settings) in rows {
+        let (fi, di) = frequency_and_decay(&ring(&soft, &shape, 0.01, Some(settings)), 0.01, f0);
+        let mode = fi / fe - 1.0;
+        let off: Vec<f64> = [&soft, &stiff]
+            .iter()
+            .map(|lobe| {
+                let (force, reference, _) = holds(lobe, &[0.004], settings)[0];
+                force / reference - 1.0
+            })
+            .collect();
+        let products = u32::from(settings.newton_iterations) * u32::from(settings.cg_iterations);
+        println!(
+            "| {name} | {products} | {} | {:+.1}% | {di:.3} | {:+.3}% / {:+.3}% |",
+            settings.newton_iterations,
+            mode * 100.0,
+            off[0] * 100.0,
+            off[1] * 100.0
+        );
+        let good = mode.abs() < 0.1 && off.iter().all(|o| o.abs() < 0.02);
+        met.push((settings, products, good));
+    }
+    let chosen = met.iter().find(|m| m.0 == SETTINGS).unwrap();
+    assert!(chosen.2, "the stiff scenario's settings miss: {chosen:?}");
+    for (settings, products, good) in &met {
+        if *products < chosen.1 {
+            assert!(!good, "{settings:?} does as well for less work");
+        }
+    }
+}
+
 /// The 840-node lobe (held at one end, hanging 50 mm at its tip) with the volume terms at
 /// 3.5 kPa, stepped at 10 ms: it settles within 5% of its f64 equilibrium under gravity, and a
 /// press 4 mm into its top through 2 kN/m gives the f64 equilibrium's force within 5%.
