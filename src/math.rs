@@ -148,6 +148,51 @@ extern "C" fn vsqrt(x: f32) -> f32 {
     core::arch::naked_asm!(".fpu fpv4-sp-d16", "vsqrt.f32 s0, s0", "bx lr")
 }
 
+/// Bound (rad) on the error of [`atan2`] for finite inputs, checked against the host's `f64`
+/// one over every direction by `host-tests/tests/math.rs` (its worst there is 2e-6): the
+/// polynomial's own error and f32 round-off.
+pub const ATAN2_ERROR: f32 = 4.0e-6;
+
+/// The angle (rad, -pi to pi) of the point `(x, y)`, to within [`ATAN2_ERROR`], by the same
+/// arithmetic on every backend: an odd polynomial of degree 11 on `[0, 1]`, reflected into the
+/// octant. 0 at the origin; NaN for a NaN input. For the proxy's winding number, which sums
+/// one a boundary triangle and needs a tenth of a turn in all.
+///
+/// ```
+/// use springmesh::math::{atan2, ATAN2_ERROR};
+/// let a = atan2(1.0, -1.0);
+/// assert!((a - 3.0 * core::f32::consts::FRAC_PI_4).abs() <= ATAN2_ERROR);
+/// assert_eq!(atan2(0.0, 0.0), 0.0);
+/// ```
+pub fn atan2(y: f32, x: f32) -> f32 {
+    use core::f32::consts::{FRAC_PI_2, PI};
+    let (ax, ay) = (x.abs(), y.abs());
+    let (lo, hi) = if ax > ay { (ay, ax) } else { (ax, ay) };
+    if hi == 0.0 {
+        return 0.0;
+    }
+    let z = lo / hi;
+    let z2 = z * z;
+    let poly = -0.011_721_2f32;
+    let poly = poly * z2 + 0.052_653_32;
+    let poly = poly * z2 - 0.116_432_87;
+    let poly = poly * z2 + 0.193_543_46;
+    let poly = poly * z2 - 0.332_623_47;
+    let poly = poly * z2 + 0.999_977_26;
+    let mut a = z * poly;
+    if ay > ax {
+        a = FRAC_PI_2 - a;
+    }
+    if x < 0.0 {
+        a = PI - a;
+    }
+    if y.is_sign_negative() {
+        -a
+    } else {
+        a
+    }
+}
+
 /// Cube root of `x`, used once per tetrahedron when a material sets a mesh up, never per step.
 pub fn cbrt(x: f32) -> f32 {
     #[cfg(feature = "libm")]

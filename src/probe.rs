@@ -550,7 +550,7 @@ impl<const G: usize> Probe<G> {
         let x = state.positions();
         let (p, r, how) = (tool.position, tool.radius, &self.proxy_settings);
         self.contact = match self.contact {
-            Some(c) => proxy::track(boundary, x, c.triangle, p, r, how),
+            Some(c) => proxy::track(boundary, x, &c, p, r, how),
             None => match proxy::find(boundary, x, (p, r), self.inside, how) {
                 Ok(c) => Some(c),
                 Err(miss) => {

@@ -62,3 +62,23 @@ fn cbrt_within_a_few_ulp_over_the_tetrahedron_volume_range() {
     }
     assert!(worst <= 4.0e-7, "worst relative error {worst:e}");
 }
+
+#[test]
+fn atan2_within_documented_bound_in_every_direction() {
+    use springmesh::math::{atan2, ATAN2_ERROR};
+    let mut worst = 0.0f64;
+    for k in 0..100_000 {
+        let angle = -std::f64::consts::PI + 2.0 * std::f64::consts::PI * (k as f64 + 0.5) / 1e5;
+        for r in [1e-6f64, 1.0, 3e4] {
+            let (x, y) = ((r * angle.cos()) as f32, (r * angle.sin()) as f32);
+            let want = (y as f64).atan2(x as f64);
+            worst = worst.max((atan2(y, x) as f64 - want).abs());
+        }
+    }
+    println!("atan2: worst error {worst:.2e} rad over 300,000 directions");
+    assert!(worst <= ATAN2_ERROR as f64, "{worst}");
+    assert_eq!(atan2(0.0, 0.0), 0.0);
+    assert_eq!(atan2(0.0, 1.0), 0.0);
+    assert!(atan2(f32::NAN, 1.0).is_nan());
+    assert_eq!(atan2(-0.0, -1.0), -std::f32::consts::PI);
+}

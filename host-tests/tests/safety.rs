@@ -593,10 +593,11 @@ fn held(samples: &[springmesh_host_tests::surface::Sample], top: f64) -> Held {
 }
 
 /// Straight-down presses to 15 mm with 2, 4 and 6 mm tools: no tick after first contact is
-/// without force while the mesh is whole (issue 33, item 7), asserted for the 4 and 6 mm
-/// tools; the 2 mm tool's are printed (one press of 171 on the coarse lobe, three of 39 on
-/// the 840-node one, still lose it). Where a tetrahedron has turned inside out under the tool
-/// there is no surface to keep; those ticks are counted apart.
+/// without force while the mesh is whole (issue 33, item 7). Deep under the 2 mm tool the
+/// tissue folds and closes over it; the proxy then holds the tool as embedded (its winding
+/// number), where the walk alone let go in one press of 57 on the coarse lobe and three of 13
+/// on the 840-node one. Where a tetrahedron has turned inside out under the tool there is no
+/// surface to keep; those ticks are counted apart.
 fn presses_keep_the_surface<const M: usize, const G: usize>(
     name: &str,
     lobe: &Lobe<M, G>,
@@ -643,12 +644,9 @@ fn presses_keep_the_surface<const M: usize, const G: usize>(
     (out, worst_jump)
 }
 
-/// Presses of the 4 and 6 mm tools with a zero-force tick while the mesh is whole.
+/// Presses with a zero-force tick while the mesh is whole.
 fn lost(presses: &[(f32, Held)]) -> usize {
-    presses
-        .iter()
-        .filter(|(r, h)| *r > 0.003 && h.zero > 0)
-        .count()
+    presses.iter().filter(|(_, h)| h.zero > 0).count()
 }
 
 #[test]

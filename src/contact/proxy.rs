@@ -14,8 +14,11 @@
 //! MAX_VALENCE` closest points), the shading (`3 MAX_VALENCE` face normals) and the reaction's
 //! patch (`3 MAX_VALENCE` triangles, each node found among at most `G`, or `G MAX_VALENCE`
 //! triangles under a [`reach`](ProxySettings::reach)); in contact, the same less the `B`
-//! distances. The Cortex-M4F's count of the coarse lobe's worst tick (196 triangles), on the
-//! tick of first contact, is in docs/firmware.md (`firmware/stm32f405/report.sh` writes it).
+//! distances, and on the tick a contact ends from deeper than [`DOUBTED`] or without the
+//! tool leaving through its plane, `B` solid angles (the winding number, which tells a tool
+//! the tissue has closed over from one that left). The Cortex-M4F's count of the coarse
+//! lobe's worst tick (196 triangles), on the tick of first contact, is in docs/firmware.md
+//! (`firmware/stm32f405/report.sh` writes it).
 //!
 //! Force shading (Morgenbesser & Srinivasan 1996): the force's direction is the normal
 //! interpolated from the contact triangle's vertex normals (each the area-weighted sum of the
@@ -528,24 +531,87 @@ pub(crate) enum Miss {
     Inside,
 }
 
-/// Contact kept: from triangle `from`, the walk to the surface point nearest the tool centre
-/// `p`; `None` when the sphere (radius `r`) no longer reaches it, there nor along
-/// the force's normal.
+/// The depth, in tool radii, past which a contact that ends in one tick is doubted and the
+/// tool's centre tested for being inside the tissue (its winding number): a tool lifted off reaches
+/// less far past the surface each tick, and lets go from a few tenths of a millimetre at most
+/// at haptic speeds.
+pub const DOUBTED: f32 = 0.25;
+
+/// Contact kept: from the last contact's triangle, the walk to the surface point nearest the
+/// tool centre `p`; `None` when the sphere (radius `r`) no longer reaches it, there nor along
+/// the force's normal, and either it has come out through the last contact's plane from a
+/// contact under [`DOUBTED`] deep (a tool lifted off) or it is not [`embedded`] in the tissue.
 pub(crate) fn track(
     boundary: &Boundary<'_>,
     x: &[Vec3],
-    from: u16,
+    last: &Contact,
     p: Vec3,
     r: f32,
     settings: &ProxySettings,
 ) -> Option<Contact> {
-    let (t, w, region) = walk(boundary, x, from, p)?;
+    let (t, w, region) = walk(boundary, x, last.triangle, p)?;
     let shaded = shading(boundary, x, t, w, settings);
     let c = contact(boundary, x, (t, w, region), (p, r), shaded)?;
     // Kept while the force pushes: the sphere's reach along the normal the force follows
     // may exceed its reach to the nearest point where the surface folds round the tool.
     let depth = c.depth.max(r - (p - c.point).dot(c.normal));
-    reaches(depth).then_some(Contact { depth, ..c })
+    if reaches(depth) {
+        Some(Contact { depth, ..c })
+    } else if last.depth > DOUBTED * r || reaches(r - (p - last.point).dot(last.normal)) {
+        embedded(boundary, x, &c, (p, r))
+    } else {
+        None
+    }
+}
+
+/// The boundary's winding number about `p`: the solid angles of its outward triangles, summed
+/// (Van Oosterom and Strackee 1983), over a whole turn: 1 inside a closed surface and 0
+/// outside, however the surface has folded, each angle's arctangent to within
+/// [`ATAN2_ERROR`]: only the half between them is asked of it.
+///
+/// [`ATAN2_ERROR`]: crate::math::ATAN2_ERROR
+pub(crate) fn winding(boundary: &Boundary<'_>, x: &[Vec3], p: Vec3) -> f32 {
+    let mut sum = 0.0;
+    for t in 0..boundary.triangles().len() {
+        let Some([a, b, c]) = boundary.corners(t as u16, x) else {
+            continue;
+        };
+        let (a, b, c) = (a - p, b - p, c - p);
+        let (la, lb, lc) = (a.length(), b.length(), c.length());
+        let num = a.dot(b.cross(c));
+        let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+        sum += crate::math::atan2(num, den);
+    }
+    sum * (0.5 / core::f32::consts::PI)
+}
+
+/// The contact of a tool whose centre `p` is inside the tissue where the walk found the surface
+/// in front of it and out of reach (`c`): the tissue folded, or turned inside out, and closed
+/// over a small tool pressed deep, so the nearest surface is a fold. Inside by the boundary's
+/// [`winding`] number, the tool is pushed toward that nearest surface point, the way out, as
+/// deep as the radius and the distance, and the proxy stays on the surface. Pressed straight
+/// down with a 2 mm tool, the walk alone let go 14 mm into the coarse lobe and 11.6 mm into the
+/// 840-node one, and never found the surface again. `None` outside.
+fn embedded(
+    boundary: &Boundary<'_>,
+    x: &[Vec3],
+    c: &Contact,
+    (p, r): (Vec3, f32),
+) -> Option<Contact> {
+    if winding(boundary, x, p) < 0.5 {
+        return None;
+    }
+    let out = c.point - p;
+    let normal = unit(out);
+    Some(Contact {
+        normal: if normal == Vec3::ZERO {
+            c.normal
+        } else {
+            normal
+        },
+        depth: r + out.length(),
+        ..*c
+    })
 }
 
 /// Whether a sphere that reaches `depth` (m) past the surface touches it: above 0, not NaN.
