@@ -17,8 +17,9 @@
 //! distances, and on the tick a contact ends from deeper than [`DOUBTED`] or without the
 //! tool leaving through its plane, `B` solid angles (the winding number, which tells a tool
 //! the tissue has closed over from one that left). The Cortex-M4F's count of the coarse
-//! lobe's worst tick (196 triangles), on the tick of first contact, is in docs/firmware.md
-//! (`firmware/stm32f405/report.sh` writes it).
+//! lobe's tick of first contact (196 triangles) is in docs/firmware.md
+//! (`firmware/stm32f405/report.sh` writes it). A solid angle costs more than a distance
+//! (three square roots and a division each), and no firmware run counts that tick yet.
 //!
 //! Force shading (Morgenbesser & Srinivasan 1996): the force's direction is the normal
 //! interpolated from the contact triangle's vertex normals (each the area-weighted sum of the
@@ -590,8 +591,9 @@ pub(crate) fn winding(boundary: &Boundary<'_>, x: &[Vec3], p: Vec3) -> f32 {
 /// over a small tool pressed deep, so the nearest surface is a fold. Inside by the boundary's
 /// [`winding`] number, the tool is pushed toward that nearest surface point, the way out, as
 /// deep as the radius and the distance, and the proxy stays on the surface. Pressed straight
-/// down with a 2 mm tool, the walk alone let go 14 mm into the coarse lobe and 11.6 mm into the
-/// 840-node one, and never found the surface again. `None` outside.
+/// down with a 2 mm tool to 15 mm, the walk alone let go and never found the surface again in
+/// one press of 57 on the coarse lobe and three of 13 on the 840-node one (`--test safety`).
+/// `None` outside.
 fn embedded(
     boundary: &Boundary<'_>,
     x: &[Vec3],
